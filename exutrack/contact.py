@@ -159,6 +159,7 @@ class WheelRailContact:
         self.element = np.full(n, -1)
         self.schedule: Geometry | None = None
         self.solver = None   #: the running Exudyn solver, to request Jacobian updates
+        self.condensation = None   #: a :class:`~exutrack.condensation.Condensation` while it runs
         self.eta_scale = 1.0
         self.dt = 0.0
         self._markers = []
@@ -186,14 +187,19 @@ class WheelRailContact:
         self.n_ode2 = len(mbs.systemData.GetODE2Coordinates())
         self.idx = np.zeros((self.n_wheels, 4), dtype=np.int64)
         mbs.SetPreStepUserFunction(lambda mbs, t: self.move_to(t) or True)
-        mbs.SetPreNewtonResidualUserFunction(lambda mbs, t, it, dit: self.evaluate())
+        mbs.SetPreNewtonResidualUserFunction(lambda mbs, t, it, dit: self.before_residual(it))
         self.move_to(0.0)
         self.evaluate()
 
     def plan(self, dt: float, n_steps: int) -> None:
         """Compute the contact geometry and irregularity of every grid step once."""
         self.dt = dt
-        self.schedule = self.geometry(np.arange(n_steps + 1) * dt)
+        g = self.geometry(np.arange(n_steps + 1) * dt)
+        self.schedule = g
+        # step-major copies: the pre-step function reads one contiguous row per array
+        self._rows = tuple(np.ascontiguousarray(np.moveaxis(a, 1, 0)) for a in
+                           (g.x, g.element, g.shape, g.shape_dx, g.compliance, g.eta, g.slope,
+                            g.compliance * self.kh[:, None]))
 
     # -- kinematics -----------------------------------------------------------------------
     def positions(self, t: float) -> np.ndarray:
@@ -225,20 +231,20 @@ class WheelRailContact:
             t = self.frozen_time
         step = int(round(t / self.dt)) if self.schedule is not None else -1
         s = self.schedule
-        if s is not None and 0 <= step < s.x.shape[1] and abs(t - step * self.dt) <= 1e-9 * self.dt:
-            g = (s.x[:, step], s.element[:, step], s.shape[:, step], s.shape_dx[:, step],
-                 s.compliance[:, step], s.eta[:, step], s.slope[:, step])
+        if s is not None and 0 <= step < s.x.shape[1] and abs(t - step * self.dt) <= 1e-6 * self.dt:
+            (self.x, element, self.N, self.dNdx, self.compliance, self.eta, self.eta_slope,
+             self.ckh) = (a[step] for a in self._rows)
         else:   # off the grid: a reduced step, the static solve or a set-up call
-            gg = self.geometry(t)
-            g = (gg.x, gg.element, gg.shape, gg.shape_dx, gg.compliance, gg.eta, gg.slope)
-        self.x, element, self.N, self.dNdx, self.compliance, self.eta, self.eta_slope = g
+            g = self.geometry(t)
+            self.x, element, self.N, self.dNdx = g.x, g.element, g.shape, g.shape_dx
+            self.compliance, self.eta, self.eta_slope = g.compliance, g.eta, g.slope
+            self.ckh = self.compliance * self.kh
         if self.eta_scale != 1.0:   # the static solve's continuation in the irregularity
             self.eta, self.eta_slope = self.eta_scale * self.eta, self.eta_scale * self.eta_slope
-        self.ckh = self.compliance * self.kh
         switched = np.nonzero(element != self.element)[0]
         for j in switched:
             self._switch(j, int(element[j]))
-        if len(switched) and self.solver is not None and self.ch > 0:
+        if len(switched) and self.solver is not None and self.ch > 0 and not self.condensation:
             # the contact damping's tangent now sits at other coordinates: refresh the matrix
             self.solver.conv.jacobianUpdateRequested = True
 
@@ -249,8 +255,23 @@ class WheelRailContact:
         self.idx[j] = (self.rail_w[e], self.rail_theta[e],
                        self.rail_w[e + 1], self.rail_theta[e + 1])
         self.element[j] = e
+        if self.condensation is not None:
+            self.condensation.place(j, self.idx[j])
 
     # -- forces ---------------------------------------------------------------------------
+    def before_residual(self, iteration: int) -> None:
+        """Exudyn's pre-Newton-residual hook: the contact loads for the coming residual.
+
+        Condensed (see :mod:`exutrack.condensation`): the step's first residual keeps the
+        forces of the last step, on the contact points of this one; after each Newton update
+        the condensed contact problem moves state and forces to their consistent values."""
+        if self.condensation is None:
+            self.evaluate()
+        elif iteration == 0:
+            self.nodal[:] = -self.force[:, None] * self.N
+        else:
+            self.condensation.correct(self.solver, self)
+
     def evaluate(self) -> None:
         """All contact forces from the current coordinates, into the load cache."""
         sd = self.mbs.systemData

@@ -521,7 +521,11 @@ class SolverParams(Section):
     threads: int = param(1, "", "Exudyn threads for the residual (more threads cut the wall time "
                          "of the beam formulation, not its CPU time)", low=1, high=64)
     contact_jacobian: bool = param(True, "", "add the contact tangent to Exudyn's Newton "
-                                   "matrix in the dynamic run (needed with contact damping)")
+                                   "matrix in the dynamic run (needed with contact damping); "
+                                   "not used with contact_condensation")
+    contact_condensation: bool = param(True, "", "solve the contact inside each Newton update "
+                                       "(exutrack.condensation): one Newton iteration per step "
+                                       "and a constant Newton matrix")
     max_contact_force: float = param(5e6, "N", "a contact force above this stops the run as "
                                      "diverged", low=0.0, low_open=True)
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import exudyn as exu
 import numpy as np
 
+from .condensation import Condensation
 from .model import Model, build_model
 from .params import Params, to_toml
 from .result import Result
@@ -157,7 +158,7 @@ class Recorder:
                           body_y=len(c.body), body_pitch=len(c.body))
         self.q_idx = np.concatenate([c.wheel, c.rail_w[self.probe_node]])
         self.a_idx = np.concatenate([c.rail_w[self.probe_node], c.sleeper[self.probe_sleeper]])
-        self.ballast_idx = c.ballast[self.probe_sleeper] if len(c.ballast) else None
+        self.ballast_idx = c.ballast[self.probe_sleeper] if len(c.ballast) else np.array([], int)
         self.body_idx = np.concatenate([c.body[:, 1], c.body[:, 2]])
         self.data = np.zeros((n_steps // every + 1, sum(self.sizes.values())))  # row per sample
         self.count = 0
@@ -175,22 +176,9 @@ class Recorder:
         if self.count == self.data.shape[0]:
             self.data = np.concatenate([self.data, np.zeros_like(self.data)], axis=0)
         contact, sd = self.model.contact, self.model.mbs.systemData
-        q = sd.GetODE2Coordinates(copy=False)
-        a = sd.GetODE2Coordinates_tt(copy=False)
-        n_w, n_p = contact.n_wheels, len(self.probe_x)
-        col = self.data[self.count]
-        col[0] = t
-        col[1:1 + n_w] = contact.force
-        col[1 + n_w:1 + 2 * n_w] = contact.delta
-        col[1 + 2 * n_w:1 + 3 * n_w] = contact.x
-        k = 1 + 3 * n_w
-        col[k:k + n_w + n_p] = q[self.q_idx]
-        k += n_w + n_p
-        col[k:k + 2 * n_p] = a[self.a_idx]
-        k += 2 * n_p
-        if self.ballast_idx is not None:
-            col[k:k + n_p] = a[self.ballast_idx]
-        col[k + n_p:] = q[self.body_idx]
+        gather_row(self.data[self.count], t, contact.force, contact.delta, contact.x,
+                   sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_tt(copy=False),
+                   self.q_idx, self.a_idx, self.ballast_idx, self.body_idx)
         self.count += 1
         self.last_t = t
 
@@ -208,7 +196,7 @@ class Recorder:
         # Exudyn's Newton loop ends on a residual of the converged state, so the contact
         # cache already holds its forces (checked bit for bit by the tests)
         f = self.model.contact.force
-        if not np.all(np.isfinite(f)) or f.max() > self.max_force:
+        if not f.max() <= self.max_force:   # also catches NaN
             self.failure = (f"the contact force became {f.max():.4g} N (limit "
                             f"solver.max_contact_force = {self.max_force:.4g} N)")
             return False
@@ -255,6 +243,36 @@ class Recorder:
                       wheel_vehicle=np.array(p.wheel_vehicle),
                       wheel_offset=np.array(p.wheel_offsets),
                       attrs=attrs)
+
+
+def gather_row(row, t, force, approach, x, q, a, q_idx, a_idx, ballast_idx, body_idx):
+    """One sample of the recorder's channels into ``row`` (see ``Recorder.sizes``)."""
+    n_w, n_p = force.shape[0], a_idx.shape[0] // 2
+    row[0] = t
+    for j in range(n_w):
+        row[1 + j] = force[j]
+        row[1 + n_w + j] = approach[j]
+        row[1 + 2 * n_w + j] = x[j]
+    k = 1 + 3 * n_w
+    for i in range(q_idx.shape[0]):
+        row[k + i] = q[q_idx[i]]
+    k += q_idx.shape[0]
+    for i in range(a_idx.shape[0]):
+        row[k + i] = a[a_idx[i]]
+    k += a_idx.shape[0]
+    for i in range(ballast_idx.shape[0]):   # none without ballast coordinates: zeros
+        row[k + i] = a[ballast_idx[i]]
+    k += n_p
+    for i in range(body_idx.shape[0]):
+        row[k + i] = q[body_idx[i]]
+
+
+try:
+    from numba import njit
+
+    gather_row = njit(cache=True, nogil=True)(gather_row)
+except ImportError:  # pragma: no cover - numba is a dependency
+    pass
 
 
 def probe_positions(p: Params, mesh) -> tuple[float, ...]:
@@ -313,10 +331,12 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
     sd.SetODE2Coordinates(sd.GetODE2Coordinates(initial))
     sd.SetODE2Coordinates_t(sd.GetODE2Coordinates_t(initial))
     model.contact.plan(p.run.dt, n_steps)
+    condensed = p.solver.contact_condensation
     model.mbs.SetSystemJacobianUserFunction(
-        model.contact.jacobian if p.solver.contact_jacobian else 0)
+        model.contact.jacobian if p.solver.contact_jacobian and not condensed else 0)
     model.contact.move_to(0.0)
     model.contact.evaluate()
+    model.contact.condensation = Condensation(model) if condensed else None
     rec = Recorder(model, n_steps, p.output.every, p.output.deflection_snapshots,
                    p.solver.max_contact_force, progress)
     rec.record(0.0)
@@ -334,6 +354,7 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
             error = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
         finally:
             model.contact.solver = None
+            model.contact.condensation = None
     iterations = int(solver.it.newtonStepsCount)
     t_reached = rec.reached
     complete = (error is None and rec.failure is None and not rec.stop_requested

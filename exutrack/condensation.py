@@ -1,0 +1,324 @@
+"""The contact condensed into Exudyn's Newton update (``solver.contact_condensation``).
+
+Exudyn's Newton matrix J then holds no contact terms and stays constant, and
+each of its updates leaves the contact forces at the values F_c they had when
+the residual was evaluated.  Track and vehicle are linear, so the update that
+also brings the contact forces to their consistent values F is Exudyn's plus
+
+    z = s J^-1 G (F - F_c),            s = beta h^2 (Exudyn's residual scaling),
+
+where column j of G is wheel j's force direction: N_j (the shape functions at
+its contact point) on its rail element's coordinates and -1 on the wheel.  The
+approach of every wheel after that update is
+
+    delta0 = delta0_a - C (F - F_c),   C = s G^T J^-1 G   (n_wheels x n_wheels),
+
+and its rate changes by gamma/(beta h) and the convective V dN/dx times the
+same increment.  F = Hertz(delta0, rate) is then a problem of n_wheels
+unknowns, solved by Newton's method to round-off; a pre-Newton-residual hook
+applies z to the coordinates, velocities, accelerations and constraint
+multipliers, and Exudyn's own residual check finds the step converged after
+one iteration.  This is the 4 x 4 contact problem of a hand-written solver,
+inside Exudyn's integrator.
+
+The columns of J^-1 near the wheels come from a sparse LU of our own, solved
+a few rail nodes ahead of each wheel and kept while in use:
+
+* ``rail.formulation = "linear"``: J assembled from the superelement's
+  matrices (:func:`exutrack.track_linear.track_matrices`) and Exudyn's
+  linearisation of the vehicles alone; this is exactly Exudyn's J.
+* ``"beam"``: Exudyn's own Newton matrix (a dense copy, up to
+  ``EXACT_LIMIT`` coordinates); beyond that the linear superelement's J, an
+  approximation of the beam's after which Exudyn's Newton needs a second
+  iteration.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import exudyn as exu
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from exudyn.itemInterface import MarkerNodeCoordinate, NodePointGround
+
+from .linearize import linear_system
+from .track_linear import track_matrices
+
+log = logging.getLogger(__name__)
+
+CONTACT_ITERATIONS = 30     #: Newton steps on the n_wheels contact forces (3-5 are typical)
+CONTACT_TOLERANCE = 1e-10   #: relative change of the contact forces that ends them
+COLUMN_BATCH = 8            #: rail nodes ahead of a wheel whose J^-1 columns are solved at once
+SUPPORT_FLOOR = 1e-12       #: |J^-1| entries below this fraction of a column's largest are cut
+EXACT_LIMIT = 6000          #: largest system whose Exudyn Newton matrix is copied (dense)
+
+
+class Condensation:
+    """Columns of J^-1 near the wheels and the condensed contact update of one run.
+
+    The columns live in a "space" of coordinates: the rows of the J in use, each mapped
+    to a global ODE2 index, or to n_ode2 + its index for a constraint multiplier."""
+
+    def __init__(self, model):
+        self.model = model
+        contact = model.contact
+        n_ode2 = len(model.mbs.systemData.GetODE2Coordinates())
+        n_sys = n_ode2 + len(model.mbs.systemData.GetAECoordinates())
+        self.exact = model.params.rail.formulation == "beam" and n_sys <= EXACT_LIMIT
+        if self.exact:
+            self.space = np.arange(n_sys, dtype=np.int64)
+        else:
+            self.blocks, self.space = assembled_blocks(model)
+            if model.params.rail.formulation == "beam":
+                log.info("contact condensation: %d coordinates > %d, the beam's Newton matrix "
+                         "is approximated by the linear track's", n_sys, EXACT_LIMIT)
+        self.n_ode2 = n_ode2
+        position = np.full(n_sys, -1, dtype=np.int64)
+        position[self.space] = np.arange(len(self.space))
+        self.position = position
+        n_space, nw = len(self.space), contact.n_wheels
+        capacity = 5 * nw * (COLUMN_BATCH + 2)
+        self.columns = np.zeros((capacity, n_space))
+        self.support = np.zeros((capacity, n_space), dtype=np.int64)  #: significant entries
+        self.n_support = np.zeros(capacity, dtype=np.int64)
+        self.owner = np.full(capacity, -1, dtype=np.int64)
+        self.used = np.zeros(capacity, dtype=np.int64)
+        self.slot_of = np.full(n_space, -1, dtype=np.int64)
+        self.clock = 0
+        self.entries = np.zeros((nw, 5), dtype=np.int64)   #: rail coordinates, then the wheel
+        self.slots = np.zeros((nw, 5), dtype=np.int64)
+        self.stale = np.ones(nw, dtype=bool)
+        self.step = None       #: step size of the factorized J [s]
+        self.h = None          #: step size of the factors s, beta', gamma' [s]
+        self.jacobians = -1    #: Exudyn's count of Newton matrices when J was copied
+        for j, idx in enumerate(contact.idx):
+            self.place(j, idx)
+
+    # -- J^-1 -----------------------------------------------------------------------------
+    def refresh(self, solver) -> None:
+        """Factors of step size h; J again when Exudyn recomputed its own or h changed."""
+        it = solver.it
+        h, count = it.currentStepSize, it.newtonJacobiCount
+        if h == self.h and (not self.exact or count == self.jacobians):
+            return
+        beta = solver.newmarkBeta
+        self.h, self.s = h, beta * h * h
+        self.gamma_prime = solver.newmarkGamma / (h * beta)
+        self.beta_prime = (1 - solver.alphaM) / (h * h * beta * (1 - solver.alphaF))
+        if self.exact:
+            if count == self.jacobians:
+                return
+        elif self.step is not None and abs(h / self.step - 1) < 1e-6:
+            return   # round-off in h, as on the run's last step
+        if self.exact:
+            j = sp.csc_matrix(solver.GetSystemJacobian())
+        else:
+            j = sp.block_diag([self.s * (self.beta_prime * m + self.gamma_prime * d + k)
+                               for m, k, d in self.blocks], format="csc")
+        self.lu = spla.splu(j)
+        self.step, self.jacobians = h, count
+        self.slot_of[:] = -1
+        self.owner[:] = -1
+        self.stale[:] = True
+
+    def ensure(self, wanted: np.ndarray) -> np.ndarray:
+        """Slots holding the J^-1 columns of the space coordinates ``wanted`` (a wheel's
+        entries: its four rail coordinates, then the wheel's)."""
+        self.clock += 1
+        present = self.slot_of[wanted]
+        # columns in use by the other wheels, and those asked for, are never evicted
+        self.used[np.concatenate([self.slots[~self.stale].ravel(), present[present >= 0]])] = \
+            self.clock
+        missing = wanted[present < 0]
+        if len(missing):   # with the rail coordinates of the next few nodes
+            rail = wanted[:4]
+            ahead = np.arange(rail.min(), min(rail.max() + 2 * COLUMN_BATCH, len(self.slot_of)))
+            self._solve(np.union1d(missing, ahead[self.slot_of[ahead] < 0]))
+        slots = self.slot_of[wanted]
+        self.used[slots] = self.clock
+        return slots
+
+    def _solve(self, wanted: np.ndarray) -> None:
+        rhs = np.zeros((len(self.space), len(wanted)))
+        rhs[wanted, np.arange(len(wanted))] = 1.0
+        x = self.lu.solve(rhs)
+        order = np.argsort(self.used)   # least recently used slots first
+        for j, i in enumerate(wanted):
+            slot = int(order[j])
+            if self.owner[slot] >= 0:
+                self.slot_of[self.owner[slot]] = -1
+            column = x[:, j]
+            self.columns[slot] = column
+            big = np.nonzero(np.abs(column) > SUPPORT_FLOOR * np.abs(column).max())[0]
+            self.support[slot, :len(big)] = big
+            self.n_support[slot] = len(big)
+            self.owner[slot], self.slot_of[i], self.used[slot] = i, slot, self.clock
+
+    def place(self, wheel: int, idx: np.ndarray) -> None:
+        """Wheel ``wheel`` now acts on the global rail coordinates ``idx``."""
+        self.entries[wheel] = self.position[[*idx, self.model.contact.iw[wheel]]]
+        self.stale[wheel] = True
+
+    # -- the update ---------------------------------------------------------------------
+    def correct(self, solver, contact) -> None:
+        """Move the state from Exudyn's update (forces F_c) to the consistent forces F."""
+        self.refresh(solver)
+        if self.stale.any():
+            for j in np.nonzero(self.stale)[0]:
+                self.slots[j] = self.ensure(self.entries[j])
+                self.stale[j] = False
+        sd = self.model.mbs.systemData
+        condensed_update(
+            sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_t(copy=False),
+            sd.GetODE2Coordinates_tt(copy=False), sd.GetAECoordinates(copy=False),
+            contact.idx, contact.iw, contact.N, contact.dNdx, contact.eta, contact.eta_slope,
+            contact.ckh, contact.kh, contact.ch, contact.speed, self.entries, self.slots,
+            self.columns, self.support, self.n_support, self.space, self.n_ode2,
+            self.s, self.gamma_prime, self.beta_prime, contact.force, contact.delta,
+            contact.nodal)
+
+
+def assembled_blocks(model) -> tuple[list, np.ndarray]:
+    """([(M, K, D) of the track, of the vehicles], global index of each coordinate).
+
+    The track from the linear superelement's matrices, its rail-end rotations held; the
+    vehicles linearised by Exudyn on a system of the vehicles alone (the same items built
+    in the same order), their constrained coordinates removed."""
+    m, k, d, n_rail, _ = track_matrices(model.params, model.mesh)
+    c = model.coords
+    rail = np.empty(n_rail, dtype=np.int64)
+    rail[0::2], rail[1::2] = c.rail_w, c.rail_theta
+    track = np.concatenate([rail, c.sleeper, c.ballast]).astype(np.int64)
+    free = np.setdiff1d(np.arange(len(track)), [1, n_rail - 1])
+    cut = np.ix_(free, free)
+    blocks = [(m[cut].tocsc(), k[cut].tocsc(), d[cut].tocsc())]
+    vehicle, vehicle_index = vehicle_matrices(model)
+    blocks.append(tuple(sp.csc_matrix(x) for x in vehicle))
+    return blocks, np.concatenate([track[free], vehicle_index])
+
+
+def vehicle_matrices(model) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
+    """((M, K, D), global indices) of the vehicles' free coordinates."""
+    from .vehicle import add_vehicle
+    p = model.params
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()),
+                                                coordinate=0))
+    starts = p.wheel_start_positions
+    alone = [add_vehicle(mbs, v, ground, starts[4 * i], p.run.gravity)
+             for i, v in enumerate(p.vehicles)]
+    mbs.Assemble()
+    m, k, d, free = linear_system(mbs)
+    ltg_alone, ltg_full = mbs.systemData.GetNodeLTGODE2, model.mbs.systemData.GetNodeLTGODE2
+    to_full = {}
+    for a, f in zip(alone, model.vehicles):
+        for na, nf in zip((*a.body_nodes, *a.wheel_nodes), (*f.body_nodes, *f.wheel_nodes)):
+            to_full.update(zip(ltg_alone(na), ltg_full(nf)))
+    index = np.array([to_full[int(i)] for i in free], dtype=np.int64)
+    return (m.toarray(), k.toarray(), d.toarray()), index
+
+
+def condensed_update(q, v, a, lam, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, speed,
+                     entries, slots, columns, support, n_support, space, n_ode2, s,
+                     gamma_prime, beta_prime, force, delta, nodal):
+    """Solve the condensed contact problem and apply z (see the module docstring), in place.
+
+    ``force`` holds F_c on entry and F on return; scalar loops so that numba compiles it."""
+    nw = idx.shape[0]
+    weight = np.zeros((nw, 5))      # g_j on its entries: N_j on the rail, -1 on the wheel
+    weight_x = np.zeros((nw, 5))    # and the convective dN/dx
+    d0a = np.zeros(nw)
+    rate_a = np.zeros(nw)
+    for j in range(nw):
+        w = 0.0
+        w_t = 0.0
+        w_x = 0.0
+        for k in range(4):
+            weight[j, k] = shape[j, k]
+            weight_x[j, k] = shape_dx[j, k]
+            w += shape[j, k] * q[idx[j, k]]
+            w_t += shape[j, k] * v[idx[j, k]]
+            w_x += shape_dx[j, k] * q[idx[j, k]]
+        weight[j, 4] = -1.0
+        d0a[j] = w + eta[j] - q[iw[j]]
+        rate_a[j] = w_t - v[iw[j]] + speed * (w_x + slope[j])
+    c = np.zeros((nw, nw))    # s G^T J^-1 G
+    cx = np.zeros((nw, nw))   # its convective counterpart
+    for j in range(nw):
+        for m in range(nw):
+            g = 0.0
+            gx = 0.0
+            for k in range(5):
+                row = entries[j, k]
+                for n in range(5):
+                    value = weight[m, n] * columns[slots[m, n], row]
+                    g += weight[j, k] * value
+                    gx += weight_x[j, k] * value
+            c[j, m] = s * g
+            cx[j, m] = s * gx
+    f_c = force.copy()
+    f = force.copy()
+    d = np.zeros(nw)
+    for _ in range(CONTACT_ITERATIONS):
+        df = f - f_c
+        law = np.zeros(nw)
+        jac = np.eye(nw)
+        for j in range(nw):
+            d0 = d0a[j]
+            rate = rate_a[j]
+            for m in range(nw):
+                d0 -= c[j, m] * df[m]
+                rate -= (gamma_prime * c[j, m] + speed * cx[j, m]) * df[m]
+            if d0 <= 0.0:
+                d[j] = d0
+                continue
+            dj = d0
+            cj = ckh[j]
+            if cj > 0.0:
+                for _it in range(6):
+                    r = dj ** 0.5
+                    dj = max(dj - (dj + cj * dj * r - d0) / (1.0 + 1.5 * cj * r), 0.0)
+            d[j] = dj
+            fj = kh[j] * dj ** 1.5 + ch * rate
+            if fj <= 0.0:
+                continue
+            law[j] = fj
+            kt = 1.5 * kh[j] * max(dj, 1e-12) ** 0.5
+            kt = kt / (1.0 + cj / kh[j] * kt)
+            for m in range(nw):
+                jac[j, m] += kt * c[j, m] + ch * (gamma_prime * c[j, m] + speed * cx[j, m])
+        step = np.linalg.solve(jac, f - law)
+        f -= step
+        if np.abs(step).max() <= CONTACT_TOLERANCE * max(1.0, np.abs(f).max()):
+            break
+    df = f - f_c
+    for m in range(nw):     # z = s J^-1 G dF, within each column's support
+        for n in range(5):
+            slot = slots[m, n]
+            scale = s * df[m] * weight[m, n]
+            for e in range(n_support[slot]):
+                i = support[slot, e]
+                z = scale * columns[slot, i]
+                gi = space[i]
+                if gi < n_ode2:
+                    q[gi] -= z
+                    v[gi] -= gamma_prime * z
+                    a[gi] -= beta_prime * z
+                else:   # Exudyn scales the multipliers' increment by 1/s
+                    lam[gi - n_ode2] -= z / s
+    for j in range(nw):
+        force[j] = max(f[j], 0.0)
+        delta[j] = d[j]
+        for k in range(4):
+            nodal[j, k] = -force[j] * shape[j, k]
+
+
+try:
+    from numba import njit
+
+    condensed_update = njit(cache=True, nogil=True)(condensed_update)
+except ImportError:  # pragma: no cover - numba is a dependency
+    pass
