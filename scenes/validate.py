@@ -402,7 +402,9 @@ def report(checks: list[Check], results: dict[str, Result], quick: bool) -> str:
     if r9b is not None and r9b.passed is False:
         lines += ["R9b is not reproduced: band-limited, the model's sleeper acceleration dips "
                   "between the two wheelsets of a bogie as the rail's does (R8b), where the "
-                  "paper's measured and computed sleeper traces show no per-wheelset peaks."]
+                  "paper's measured and computed sleeper traces show no per-wheelset peaks. "
+                  "Below 1 kHz the sleeper follows its rail seat, so R8b and R9b cannot both "
+                  "hold with the paper's model and parameters (docs/r9b_sleeper_acceleration.md)."]
     alt = results["case3_no_2pi"]
     lines += [f"Case 3 with the no_2pi reading: peak |rail acceleration| (< "
               f"{ACCELERATION_BANDWIDTH:g} Hz) "

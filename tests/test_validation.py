@@ -66,7 +66,9 @@ def test_r9a_case3_sleeper_acceleration_below_the_rail(runs):
 @pytest.mark.xfail(strict=True, reason="R9b not reproduced: the model's band-limited sleeper "
                    "acceleration dips between the wheelsets of a bogie to 0.20 of its peaks, as "
                    "the rail's does (0.19), where the paper's sleeper trace shows no per-wheelset "
-                   "peaks; strict, so that a model change that reproduces it is noticed")
+                   "peaks; below 1 kHz the sleeper follows its rail seat, so R8b and R9b "
+                   "cannot both hold (docs/r9b_sleeper_acceleration.md); strict, so that a "
+                   "model change that reproduces it is noticed")
 def test_r9b_case3_sleeper_acceleration_not_separated_per_wheelset(runs):
     assert_checks(_case3(runs, "R9b"))
 
