@@ -16,66 +16,54 @@ approach of every wheel after that update is
 and its rate changes by gamma/(beta h) and the convective V dN/dx times the
 same increment.  F = Hertz(delta0, rate) is then a problem of n_wheels
 unknowns, solved by Newton's method to round-off; a pre-Newton-residual hook
-applies z to the coordinates, velocities, accelerations and constraint
-multipliers, and Exudyn's own residual check finds the step converged after
-one iteration.  This is the 4 x 4 contact problem of a hand-written solver,
-inside Exudyn's integrator.
+applies z to the coordinates, velocities and accelerations, and Exudyn's own
+residual check finds the step converged after one iteration.  This is the
+4 x 4 contact problem of a hand-written solver, inside Exudyn's integrator.
 
 The columns of J^-1 near the wheels come from a sparse LU of our own, solved
-a few rail nodes ahead of each wheel and kept while in use:
-
-* ``rail.formulation = "linear"``: J assembled from the superelement's
-  matrices (:func:`exutrack.track_linear.track_matrices`) and Exudyn's
-  linearisation of the vehicles alone; this is exactly Exudyn's J.
-* ``"beam"``: Exudyn's own Newton matrix (a dense copy, up to
-  ``EXACT_LIMIT`` coordinates); beyond that the linear superelement's J, an
-  approximation of the beam's after which Exudyn's Newton needs a second
-  iteration.
+a few rail nodes ahead of each wheel and kept while in use.  J is assembled
+from the parts' own matrices: the rail's elements (the superelement's exact
+Timoshenko elements, or Exudyn's linearisation of one beam element), the
+supports, and Exudyn's linearisation of the vehicles alone.  For the linear
+rail it is Exudyn's J exactly (a test compares them); for the beam it is its
+tangent at the undeformed state, which leaves a residual of about 1e-6 after
+the update.  Constrained coordinates (the rail ends' rotation and axial
+displacement, the vehicles' longitudinal ones) are held: z does not reach the
+rail ends (the columns fall below 1e-12 within a few metres), and vertical
+contact forces do not load the longitudinal constraints to first order.
 """
 
 from __future__ import annotations
-
-import logging
 
 import exudyn as exu
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from exudyn.itemInterface import MarkerNodeCoordinate, NodePointGround
+from exudyn.itemInterface import MarkerNodeCoordinate, NodePointGround, NodeRigidBody2D
 
 from .linearize import linear_system
+from .rail import add_beam_element
 from .track_linear import track_matrices
-
-log = logging.getLogger(__name__)
+from .vehicle import add_vehicle
 
 CONTACT_ITERATIONS = 30     #: Newton steps on the n_wheels contact forces (3-5 are typical)
 CONTACT_TOLERANCE = 1e-10   #: relative change of the contact forces that ends them
 COLUMN_BATCH = 8            #: rail nodes ahead of a wheel whose J^-1 columns are solved at once
 SUPPORT_FLOOR = 1e-12       #: |J^-1| entries below this fraction of a column's largest are cut
-EXACT_LIMIT = 6000          #: largest system whose Exudyn Newton matrix is copied (dense)
+EXACT_LIMIT = 0          #: largest system whose Exudyn Newton matrix is copied (dense)
 
 
 class Condensation:
     """Columns of J^-1 near the wheels and the condensed contact update of one run.
 
-    The columns live in a "space" of coordinates: the rows of the J in use, each mapped
-    to a global ODE2 index, or to n_ode2 + its index for a constraint multiplier."""
+    The columns live in a "space": the free coordinates of the assembled J, each mapped to
+    its global ODE2 index."""
 
     def __init__(self, model):
         self.model = model
         contact = model.contact
-        n_ode2 = len(model.mbs.systemData.GetODE2Coordinates())
-        n_sys = n_ode2 + len(model.mbs.systemData.GetAECoordinates())
-        self.exact = model.params.rail.formulation == "beam" and n_sys <= EXACT_LIMIT
-        if self.exact:
-            self.space = np.arange(n_sys, dtype=np.int64)
-        else:
-            self.blocks, self.space = assembled_blocks(model)
-            if model.params.rail.formulation == "beam":
-                log.info("contact condensation: %d coordinates > %d, the beam's Newton matrix "
-                         "is approximated by the linear track's", n_sys, EXACT_LIMIT)
-        self.n_ode2 = n_ode2
-        position = np.full(n_sys, -1, dtype=np.int64)
+        self.blocks, self.space = assembled_blocks(model)
+        position = np.full(len(model.mbs.systemData.GetODE2Coordinates()), -1, dtype=np.int64)
         position[self.space] = np.arange(len(self.space))
         self.position = position
         n_space, nw = len(self.space), contact.n_wheels
@@ -92,33 +80,25 @@ class Condensation:
         self.stale = np.ones(nw, dtype=bool)
         self.step = None       #: step size of the factorized J [s]
         self.h = None          #: step size of the factors s, beta', gamma' [s]
-        self.jacobians = -1    #: Exudyn's count of Newton matrices when J was copied
         for j, idx in enumerate(contact.idx):
             self.place(j, idx)
 
     # -- J^-1 -----------------------------------------------------------------------------
     def refresh(self, solver) -> None:
-        """Factors of step size h; J again when Exudyn recomputed its own or h changed."""
-        it = solver.it
-        h, count = it.currentStepSize, it.newtonJacobiCount
-        if h == self.h and (not self.exact or count == self.jacobians):
+        """Factors of the step size h; J again when h changed beyond round-off."""
+        h = solver.it.currentStepSize
+        if h == self.h:
             return
         beta = solver.newmarkBeta
         self.h, self.s = h, beta * h * h
         self.gamma_prime = solver.newmarkGamma / (h * beta)
         self.beta_prime = (1 - solver.alphaM) / (h * h * beta * (1 - solver.alphaF))
-        if self.exact:
-            if count == self.jacobians:
-                return
-        elif self.step is not None and abs(h / self.step - 1) < 1e-6:
+        if self.step is not None and abs(h / self.step - 1) < 1e-6:
             return   # round-off in h, as on the run's last step
-        if self.exact:
-            j = sp.csc_matrix(solver.GetSystemJacobian())
-        else:
-            j = sp.block_diag([self.s * (self.beta_prime * m + self.gamma_prime * d + k)
-                               for m, k, d in self.blocks], format="csc")
+        j = sp.block_diag([self.s * (self.beta_prime * m + self.gamma_prime * d + k)
+                           for m, k, d in self.blocks], format="csc")
         self.lu = spla.splu(j)
-        self.step, self.jacobians = h, count
+        self.step = h
         self.slot_of[:] = -1
         self.owner[:] = -1
         self.stale[:] = True
@@ -172,36 +152,85 @@ class Condensation:
         sd = self.model.mbs.systemData
         condensed_update(
             sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_t(copy=False),
-            sd.GetODE2Coordinates_tt(copy=False), sd.GetAECoordinates(copy=False),
+            sd.GetODE2Coordinates_tt(copy=False),
             contact.idx, contact.iw, contact.N, contact.dNdx, contact.eta, contact.eta_slope,
             contact.ckh, contact.kh, contact.ch, contact.speed, self.entries, self.slots,
-            self.columns, self.support, self.n_support, self.space, self.n_ode2,
-            self.s, self.gamma_prime, self.beta_prime, contact.force, contact.delta,
-            contact.nodal)
+            self.columns, self.support, self.n_support, self.space, self.s, self.gamma_prime,
+            self.beta_prime, contact.force, contact.delta, contact.nodal)
 
 
 def assembled_blocks(model) -> tuple[list, np.ndarray]:
     """([(M, K, D) of the track, of the vehicles], global index of each coordinate).
 
-    The track from the linear superelement's matrices, its rail-end rotations held; the
-    vehicles linearised by Exudyn on a system of the vehicles alone (the same items built
-    in the same order), their constrained coordinates removed."""
-    m, k, d, n_rail, _ = track_matrices(model.params, model.mesh)
-    c = model.coords
-    rail = np.empty(n_rail, dtype=np.int64)
-    rail[0::2], rail[1::2] = c.rail_w, c.rail_theta
-    track = np.concatenate([rail, c.sleeper, c.ballast]).astype(np.int64)
-    free = np.setdiff1d(np.arange(len(track)), [1, n_rail - 1])
-    cut = np.ix_(free, free)
-    blocks = [(m[cut].tocsc(), k[cut].tocsc(), d[cut].tocsc())]
+    Constrained coordinates (the rail ends', the vehicles' longitudinal ones) are held and
+    left out.  Track: the supports from the superelement's matrices (pads on rail nodes for
+    the beam, where their shape functions are unit), the rail from its elements (the
+    superelement's, or Exudyn's linearisation of one beam element per element length).
+    Vehicles: linearised by Exudyn on a system of the vehicles alone."""
+    p, c = model.params, model.coords
+    beam = p.rail.formulation == "beam"
+    m, k, d, n_rail, _ = track_matrices(p, model.mesh, rail_elements=not beam)
+    local = np.empty(n_rail, dtype=np.int64)
+    local[0::2], local[1::2] = c.rail_w, c.rail_theta
+    local = np.concatenate([local, c.sleeper, c.ballast]).astype(np.int64)
+    held = [c.rail_theta[0], c.rail_theta[-1]]
+    triplets = {"m": [m.tocoo()], "k": [k.tocoo()], "d": [d.tocoo()]}
+    triplets = {key: [(local[x.row], local[x.col], x.data) for x in v]
+                for key, v in triplets.items()}
+    if beam:
+        axial = model.rail.axial_indices(model.mbs)
+        held += [axial[0], axial[-1]]
+        add_beam_elements(model, axial, triplets)
+    n = len(model.mbs.systemData.GetODE2Coordinates())
+    coords = np.setdiff1d(np.unique(np.concatenate([local, axial] if beam else [local])), held)
+
+    def matrix(key):
+        r, col, v = (np.concatenate(x) for x in zip(*triplets[key]))
+        full = sp.coo_matrix((v, (r, col)), shape=(n, n)).tocsr()
+        return full[coords][:, coords].tocsc()
+    blocks = [(matrix("m"), matrix("k"), matrix("d"))]
     vehicle, vehicle_index = vehicle_matrices(model)
     blocks.append(tuple(sp.csc_matrix(x) for x in vehicle))
-    return blocks, np.concatenate([track[free], vehicle_index])
+    return blocks, np.concatenate([coords, vehicle_index]).astype(np.int64)
+
+
+def add_beam_elements(model, axial: np.ndarray, triplets: dict) -> None:
+    """Triplets of the beam rail's elements (and its mass-proportional dampers), globally."""
+    p, c, mesh = model.params, model.coords, model.mesh
+    cache = {}
+    for e, le in enumerate(mesh.element_length):
+        key = round(float(le), 12)
+        if key not in cache:
+            cache[key] = beam_element_matrices(p, float(le))
+        dofs = np.array([axial[e], c.rail_w[e], c.rail_theta[e],
+                         axial[e + 1], c.rail_w[e + 1], c.rail_theta[e + 1]])
+        r, col = np.meshgrid(dofs, dofs, indexing="ij")
+        for name, block in zip("mkd", cache[key]):
+            triplets[name].append((r.ravel(), col.ravel(), block.ravel()))
+    if p.rail.rayleigh_alpha > 0:   # as exutrack.rail.add_mass_damping
+        tributary = np.zeros(mesh.n_nodes)
+        tributary[:-1] += mesh.element_length / 2
+        tributary[1:] += mesh.element_length / 2
+        damping = p.rail.rayleigh_alpha * p.rail.mass_per_length * tributary
+        triplets["d"].append((c.rail_w, c.rail_w, damping))
+
+
+def beam_element_matrices(p, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(M, K, D) of one rail beam element of ``length`` [m], Exudyn's linearisation over
+    (x0, y0, theta0, x1, y1, theta1)."""
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    nodes = [mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[x, 0.0, 0.0]))
+             for x in (0.0, length)]
+    add_beam_element(mbs, p.rail, nodes[0], nodes[1], length)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    m, k, d = mbs.ComputeLinearizedSystem(ss)[:3]
+    return np.asarray(m), np.asarray(k), np.asarray(d)
 
 
 def vehicle_matrices(model) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray]:
     """((M, K, D), global indices) of the vehicles' free coordinates."""
-    from .vehicle import add_vehicle
     p = model.params
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
@@ -221,9 +250,9 @@ def vehicle_matrices(model) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], 
     return (m.toarray(), k.toarray(), d.toarray()), index
 
 
-def condensed_update(q, v, a, lam, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, speed,
-                     entries, slots, columns, support, n_support, space, n_ode2, s,
-                     gamma_prime, beta_prime, force, delta, nodal):
+def condensed_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, speed,
+                     entries, slots, columns, support, n_support, space, s, gamma_prime,
+                     beta_prime, force, delta, nodal):
     """Solve the condensed contact problem and apply z (see the module docstring), in place.
 
     ``force`` holds F_c on entry and F on return; scalar loops so that numba compiles it."""
@@ -303,12 +332,9 @@ def condensed_update(q, v, a, lam, idx, iw, shape, shape_dx, eta, slope, ckh, kh
                 i = support[slot, e]
                 z = scale * columns[slot, i]
                 gi = space[i]
-                if gi < n_ode2:
-                    q[gi] -= z
-                    v[gi] -= gamma_prime * z
-                    a[gi] -= beta_prime * z
-                else:   # Exudyn scales the multipliers' increment by 1/s
-                    lam[gi - n_ode2] -= z / s
+                q[gi] -= z
+                v[gi] -= gamma_prime * z
+                a[gi] -= beta_prime * z
     for j in range(nw):
         force[j] = max(f[j], 0.0)
         delta[j] = d[j]

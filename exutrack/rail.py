@@ -83,12 +83,8 @@ def add_rail(mbs: exu.MainSystem, r: RailParams, mesh: RailMesh, ground_marker: 
     sec = RailSection.of(r)
     nodes = tuple(mbs.AddNode(NodeRigidBody2D(referenceCoordinates=[x, 0.0, 0.0]))
                   for x in mesh.x)
-    beta = r.rayleigh_beta
-    elements = tuple(mbs.AddObject(ObjectBeamGeometricallyExact2D(
-        nodeNumbers=[nodes[i], nodes[i + 1]], length=float(le), massPerLength=sec.rho_a,
-        crossSectionInertia=sec.rho_i, bendingStiffness=sec.ei, axialStiffness=sec.ea,
-        shearStiffness=sec.kga, bendingDamping=beta * sec.ei, axialDamping=beta * sec.ea,
-        shearDamping=beta * sec.kga)) for i, le in enumerate(mesh.element_length))
+    elements = tuple(add_beam_element(mbs, r, nodes[i], nodes[i + 1], le)
+                     for i, le in enumerate(mesh.element_length))
     for node in (nodes[0], nodes[-1]):
         for c in (0, 2):
             m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=c))
@@ -97,6 +93,17 @@ def add_rail(mbs: exu.MainSystem, r: RailParams, mesh: RailMesh, ground_marker: 
     if r.rayleigh_alpha > 0:
         add_mass_damping(mbs, items, mesh, r.rayleigh_alpha * sec.rho_a, ground_marker)
     return items
+
+
+def add_beam_element(mbs: exu.MainSystem, r: RailParams, node0: int, node1: int,
+                     length: float) -> int:
+    """One ``ObjectBeamGeometricallyExact2D`` of the rail between two nodes."""
+    sec, beta = RailSection.of(r), r.rayleigh_beta
+    return mbs.AddObject(ObjectBeamGeometricallyExact2D(
+        nodeNumbers=[node0, node1], length=float(length), massPerLength=sec.rho_a,
+        crossSectionInertia=sec.rho_i, bendingStiffness=sec.ei, axialStiffness=sec.ea,
+        shearStiffness=sec.kga, bendingDamping=beta * sec.ei, axialDamping=beta * sec.ea,
+        shearDamping=beta * sec.kga))
 
 
 def add_mass_damping(mbs: exu.MainSystem, rail: RailItems, mesh: RailMesh,

@@ -63,12 +63,13 @@ class _Assembler:
         return m
 
 
-def track_matrices(p: Params, mesh: RailMesh) -> tuple[sp.csr_matrix, sp.csr_matrix,
-                                                       sp.csr_matrix, int, np.ndarray]:
+def track_matrices(p: Params, mesh: RailMesh, rail_elements: bool = True
+                   ) -> tuple[sp.csr_matrix, sp.csr_matrix, sp.csr_matrix, int, np.ndarray]:
     """(M, K, D, n_rail, ballast_index) of the track superelement.
 
     Coordinates: rail (w0, theta0, w1, theta1, ...), then the sleepers, then the ballast
     blocks (absent when subgrade.stiffness = inf); ``ballast_index`` is -1 without them.
+    Without ``rail_elements`` only the supports (pads, sleepers, ballast, subgrade).
     """
     sec = RailSection.of(p.rail)
     v = support_values(p)
@@ -76,14 +77,14 @@ def track_matrices(p: Params, mesh: RailMesh) -> tuple[sp.csr_matrix, sp.csr_mat
     n_bal = n_sl if v.ballast_dofs else 0
     a = _Assembler(n_rail + n_sl + n_bal)
     rail = _Assembler(n_rail)
-    for e, le in enumerate(mesh.element_length):
+    for e, le in enumerate(mesh.element_length if rail_elements else ()):
         dofs = np.arange(2 * e, 2 * e + 4)
         ke = tim.stiffness_matrix(sec.ei, sec.kga, le)
         me = tim.mass_matrix(sec.rho_a, sec.rho_i, sec.ei, sec.kga, le)
         for target in (a, rail):
             target.add("k", dofs, ke)
             target.add("m", dofs, me)
-    if p.rail.rayleigh_alpha or p.rail.rayleigh_beta:
+    if rail_elements and (p.rail.rayleigh_alpha or p.rail.rayleigh_beta):
         c_rail = p.rail.rayleigh_alpha * rail.matrix("m") + p.rail.rayleigh_beta * rail.matrix("k")
         c_rail = c_rail.tocoo()
         a.parts["d"].append((c_rail.row, c_rail.col, c_rail.data))

@@ -48,10 +48,13 @@ def test_condensation_with_contact_damping_loss_of_contact_and_two_vehicles():
     assert np.abs(fast.contact_force - ref.contact_force).max() < 0.01
 
 
-def test_assembled_matrix_is_exudyns_newton_matrix():
-    """For the linear rail the J assembled from the superelement and the vehicles alone is,
-    coordinate for coordinate, the Newton matrix Exudyn factorizes (to round-off)."""
-    p = short_case1(n_sleepers=46, t_end=2e-4, **{"rail.formulation": "linear"})
+@pytest.mark.parametrize("form, tolerance", [("linear", 1e-12), ("beam", 1e-8)])
+def test_assembled_matrix_is_exudyns_newton_matrix(form, tolerance):
+    """The J assembled from the rail's elements, the supports and the vehicles alone is,
+    coordinate for coordinate, the Newton matrix Exudyn factorizes: to round-off for the
+    linear rail; for the beam, whose J Exudyn takes at the static state, to the geometric
+    terms of the static slope squared (about 1e-8)."""
+    p = short_case1(n_sleepers=46, t_end=2e-4, **{"rail.formulation": form})
     model = build_model(p)
     ss = solver_settings(p, p.n_steps)
     solve_static(model, ss)
@@ -62,7 +65,7 @@ def test_assembled_matrix_is_exudyns_newton_matrix():
     exudyn = solver.GetSystemJacobian()[np.ix_(c.space, c.space)]
     ours = sp.block_diag([c.s * (c.beta_prime * m + c.gamma_prime * d + k)
                           for m, k, d in c.blocks]).toarray()
-    assert np.abs(ours - exudyn).max() <= 1e-12 * np.abs(exudyn).max()
+    assert np.abs(ours - exudyn).max() <= tolerance * np.abs(exudyn).max()
 
 
 def test_step_size_change_refactorizes():
