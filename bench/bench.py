@@ -1,12 +1,13 @@
 """Benchmarks of exutrack: time per step, Newton iterations, memory.
 
     python bench/bench.py run [--scene case1] [--t-end 0.52] [--set key=value ...]
-    python bench/bench.py scaling [--sleepers 50 100 200 400] [--set rail.formulation=linear]
+    python bench/bench.py scaling [--sleepers 50 100 200 400] [--t-end 0.1] [--set ...]
     python bench/bench.py compare --a rail.formulation=beam --b rail.formulation=linear [--repeat 3]
 
 Every measurement runs in its own process (so its peak RSS is its own) and prints DOF,
 steps, CPU and wall time per simulated second, microseconds of CPU per step, Newton
-iterations per step, peak RSS and the size of result.h5.  Absolute times on a shared
+iterations per step, peak RSS and the size of result.h5 (microseconds per step for the whole
+run, set-up included, and for the time steps alone).  Absolute times on a shared
 machine drift: ``compare`` runs two configurations alternately and reports the median
 ratio, the figure that counts.  The defaults are the case-1 size of the issue: 100
 sleepers at 0.545 m, 6 + 6 elements per bay, dt = 1.8e-5 s, 0.52 s simulated.
@@ -38,6 +39,7 @@ n = r.attrs["n_steps"]
 print(json.dumps(dict(
     formulation=r.attrs["rail_formulation"], dof=int(r.attrs["n_dof"]), steps=int(n),
     simulated=t_end, cpu=cpu, wall=wall, us_per_step=1e6 * cpu / n,
+    loop_us_per_step=1e6 * r.attrs["step_cpu_time"] / n,
     newton_per_step=r.attrs["newton_iterations"] / n,
     peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
     result_mb=os.path.getsize(os.path.join(out, "result.h5")) / 2**20)))
@@ -57,7 +59,8 @@ def show(label: str, m: dict) -> None:
     print(f"{label}: rail {m['formulation']}, {m['dof']} DOF, {m['steps']} steps, "
           f"{m['simulated']:g} s simulated")
     print(f"  CPU  {m['cpu'] / m['simulated']:8.2f} s per simulated s  "
-          f"({m['us_per_step']:.0f} us per step, {m['cpu']:.1f} s in all)")
+          f"({m['us_per_step']:.0f} us per step, {m['cpu']:.1f} s in all; time steps alone "
+          f"{m['loop_us_per_step']:.0f} us per step)")
     print(f"  wall {m['wall'] / m['simulated']:8.2f} s per simulated s")
     print(f"  Newton iterations per step {m['newton_per_step']:.2f}; peak RSS "
           f"{m['peak_rss_mb']:.0f} MB; result.h5 {m['result_mb']:.1f} MB", flush=True)
@@ -69,7 +72,9 @@ def main() -> None:
     for name in ("run", "scaling", "compare"):
         sp = sub.add_parser(name)
         sp.add_argument("--scene", default="case1")
-        sp.add_argument("--t-end", type=float, default=0.52, help="simulated time [s]")
+        # the scaling series starts at 50 sleepers, whose track the vehicle crosses in 0.1 s
+        sp.add_argument("--t-end", type=float, default=0.1 if name == "scaling" else 0.52,
+                        help="simulated time [s]")
         sp.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
         if name == "scaling":
             sp.add_argument("--sleepers", type=int, nargs="+", default=[50, 100, 200, 400])
@@ -86,10 +91,10 @@ def main() -> None:
         for n in args.sleepers:
             m = measure(args.scene, args.t_end, [*base, f"track.n_sleepers={n}"])
             show(f"{n} sleepers", m)
-            per_step[n] = m["us_per_step"]
+            per_step[n] = m["loop_us_per_step"]
         for i, a in enumerate(args.sleepers):
             for b in args.sleepers[i + 1:]:
-                print(f"cost per step {b}/{a} sleepers: {per_step[b] / per_step[a]:.2f} "
+                print(f"cost per time step {b}/{a} sleepers: {per_step[b] / per_step[a]:.2f} "
                       f"(linear growth: {b / a:.2f})")
     else:
         ratios = []

@@ -17,8 +17,10 @@ datasets
     ``wheel_offset`` (n_wheels) [m]: each wheel's distance behind the front wheel.
 attributes
     ``parameters`` (TOML), ``vehicle_weight`` [N], ``n_dof``, ``n_steps``, ``wall_time`` [s],
-    ``cpu_time`` [s], ``complete``, ``failure``, ``exutrack_version``, ``exudyn_version``,
-    ``numpy_version``, ``git_revision``, ``rail_formulation``, ``seed``, ``kh``,
+    ``cpu_time`` [s] (set-up included), ``step_cpu_time`` [s] (the time steps alone),
+    ``complete``, ``failure``, ``exutrack_version``, ``exudyn_version``,
+    ``numpy_version``, ``git_revision``, ``rail_formulation``, ``contact_condensation``,
+    ``seed``, ``kh``,
     ``newton_iterations`` (total), ``n_vehicles``, ``sign_convention``.
 """
 

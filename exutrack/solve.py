@@ -347,12 +347,14 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
         solver = exu.MainSolverImplicitSecondOrder()
         model.mbs.sys["dynamicSolver"] = solver
         model.contact.solver = solver
+        loop0 = time.process_time()
         try:
             if not solver.SolveSystem(model.mbs, ss):
                 error = "Newton's method did not converge, even with reduced steps"
         except Exception as exc:  # Exudyn's SolverError, or an error in a user function
             error = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
         finally:
+            loop_cpu = time.process_time() - loop0
             model.contact.solver = None
             model.contact.condensation = None
     iterations = int(solver.it.newtonStepsCount)
@@ -361,8 +363,10 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
                 and t_reached >= n_steps * p.run.dt * (1 - 1e-9))
     attrs = dict(parameters=to_toml(p), vehicle_weight=model.vehicle_weight, n_dof=model.n_dof,
                  n_steps=n_steps, wall_time=time.perf_counter() - wall0,
-                 cpu_time=time.process_time() - cpu0, complete=complete, failure="",
-                 rail_formulation=p.rail.formulation, seed=p.irregularity.seed,
+                 cpu_time=time.process_time() - cpu0, step_cpu_time=loop_cpu,
+                 complete=complete, failure="",
+                 rail_formulation=p.rail.formulation, contact_condensation=condensed,
+                 seed=p.irregularity.seed,
                  kh=float(model.kh[0]), n_vehicles=len(p.vehicles),
                  newton_iterations=iterations, **provenance())
     if not complete:
