@@ -207,8 +207,11 @@ def summary(result, scene: str, out: Path, figures) -> str:
                  + ", ".join(f"{name} {m[f'peak {name} acceleration [m/s^2]']:.4g}"
                              for name in ("rail", "sleeper", "ballast")) + " m/s^2")
     lines.append(f"  files: {out / 'result.h5'}" + "".join(f"\n         {f}" for f in figures))
+    newton = a.get("newton_iterations", 0) / max(n, 1)
+    solver = "contact condensed, " if a.get("contact_condensation") else ""
     lines.append(f"  wall time {a.get('wall_time', 0):.1f} s "
-                 f"({1e3 * a.get('wall_time', 0) / n:.3f} ms per step)")
+                 f"({1e3 * a.get('wall_time', 0) / n:.3f} ms per step; {solver}"
+                 f"{newton:.2f} Newton iterations per step)")
     return "\n".join(lines)
 
 
