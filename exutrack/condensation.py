@@ -41,6 +41,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from exudyn.itemInterface import MarkerNodeCoordinate, NodePointGround, NodeRigidBody2D
 
+from .contact import hertz_law
 from .linearize import linear_system
 from .rail import add_beam_element
 from .track_linear import track_matrices
@@ -301,24 +302,10 @@ def condensed_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch,
             for m in range(nw):
                 d0 -= c[j, m] * df[m]
                 rate -= (gamma_prime * c[j, m] + speed * cx[j, m]) * df[m]
-            if d0 <= 0.0:
-                d[j] = d0
-                continue
-            dj = d0
-            cj = ckh[j]
-            if cj > 0.0:
-                for _it in range(6):
-                    r = dj ** 0.5
-                    dj = max(dj - (dj + cj * dj * r - d0) / (1.0 + 1.5 * cj * r), 0.0)
-            d[j] = dj
-            fj = kh[j] * dj ** 1.5 + ch * rate
-            if fj <= 0.0:
-                continue
-            law[j] = fj
-            kt = 1.5 * kh[j] * max(dj, 1e-12) ** 0.5
-            kt = kt / (1.0 + cj / kh[j] * kt)
-            for m in range(nw):
-                jac[j, m] += kt * c[j, m] + ch * (gamma_prime * c[j, m] + speed * cx[j, m])
+            law[j], d[j], kt = hertz_law(d0, rate, kh[j], ckh[j], ch)
+            if law[j] > 0.0:
+                for m in range(nw):
+                    jac[j, m] += kt * c[j, m] + ch * (gamma_prime * c[j, m] + speed * cx[j, m])
         step = np.linalg.solve(jac, f - law)
         f -= step
         if np.abs(step).max() <= CONTACT_TOLERANCE * max(1.0, np.abs(f).max()):

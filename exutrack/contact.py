@@ -76,6 +76,25 @@ class Excitation:
         return eta, slope
 
 
+def hertz_law(d0, rate, kh, ckh, ch):
+    """(F, delta, dF/d(delta0)) of one wheel from its approach delta0 and rate [m, m/s].
+
+    delta solves delta + ckh delta^1.5 = delta0 (local compliance c in series, ckh = c kh);
+    F = kh delta^1.5 + ch rate, zero when that is negative or delta0 <= 0."""
+    if d0 <= 0.0:
+        return 0.0, d0, 0.0
+    d = d0
+    if ckh > 0.0:
+        for _ in range(HERTZ_ITERATIONS):
+            r = d ** 0.5
+            d = max(d - (d + ckh * d * r - d0) / (1.0 + 1.5 * ckh * r), 0.0)
+    f = kh * d ** 1.5 + ch * rate
+    if f <= 0.0:
+        return 0.0, d, 0.0
+    kt = 1.5 * kh * max(d, 1e-12) ** 0.5
+    return f, d, kt / (1.0 + ckh / kh * kt)
+
+
 def contact_kernel(q, v, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, speed,
                    force, nodal, delta):
     """Contact forces of all wheels from coordinates q and velocities v (in place).
@@ -90,23 +109,10 @@ def contact_kernel(q, v, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, spee
             w += shape[j, k] * qk
             w_t += shape[j, k] * v[idx[j, k]]
             w_x += shape_dx[j, k] * qk
-        d0 = w + eta[j] - q[iw[j]]
-        if d0 <= 0.0:
-            f = 0.0
-            delta[j] = d0
-        else:
-            d = d0
-            c = ckh[j]
-            if c > 0.0:
-                for _ in range(HERTZ_ITERATIONS):
-                    r = d ** 0.5
-                    d = d - (d + c * d * r - d0) / (1.0 + 1.5 * c * r)
-                    d = max(d, 0.0)
-            rate = w_t - v[iw[j]] + speed * (w_x + slope[j])
-            f = kh[j] * d ** 1.5 + ch * rate
-            f = max(f, 0.0)
-            delta[j] = d
+        rate = w_t - v[iw[j]] + speed * (w_x + slope[j])
+        f, d, _ = hertz_law(w + eta[j] - q[iw[j]], rate, kh[j], ckh[j], ch)
         force[j] = f
+        delta[j] = d
         for k in range(4):
             nodal[j, k] = -f * shape[j, k]
 
@@ -114,6 +120,7 @@ def contact_kernel(q, v, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, spee
 try:  # a compiled kernel makes the per-residual cost a few microseconds
     from numba import njit
 
+    hertz_law = njit(cache=True, nogil=True)(hertz_law)
     contact_kernel = njit(cache=True, nogil=True)(contact_kernel)
 except ImportError:  # pragma: no cover - numba is a dependency; plain Python still works
     pass
