@@ -68,10 +68,13 @@ class Condensation:
         position[self.space] = np.arange(len(self.space))
         self.position = position
         n_space, nw = len(self.space), contact.n_wheels
-        capacity = 5 * nw * (COLUMN_BATCH + 2)
+        # room for the columns a bogie's front wheel solves until its rear wheel uses them
+        wheelbase = max(v.wheelbase for v in model.params.vehicles)
+        nodes = int(np.ceil(wheelbase / model.mesh.element_length.min())) + 2
+        capacity = nw * (5 * (COLUMN_BATCH + 2) + 2 * nodes)
         self.columns = np.zeros((capacity, n_space))
-        self.support = np.zeros((capacity, n_space), dtype=np.int64)  #: significant entries
-        self.n_support = np.zeros(capacity, dtype=np.int64)
+        self.support = np.zeros((capacity, n_space), dtype=np.int32)  #: significant entries
+        self.n_support = np.zeros(capacity, dtype=np.int32)
         self.owner = np.full(capacity, -1, dtype=np.int64)
         self.used = np.zeros(capacity, dtype=np.int64)
         self.slot_of = np.full(n_space, -1, dtype=np.int64)
@@ -125,16 +128,15 @@ class Condensation:
         rhs = np.zeros((len(self.space), len(wanted)))
         rhs[wanted, np.arange(len(wanted))] = 1.0
         x = self.lu.solve(rhs)
-        order = np.argsort(self.used)   # least recently used slots first
-        for j, i in enumerate(wanted):
-            slot = int(order[j])
+        big = np.abs(x) > SUPPORT_FLOOR * np.abs(x).max(axis=0)
+        slots = np.argsort(self.used)[:len(wanted)]   # the least recently used
+        for j, (i, slot) in enumerate(zip(wanted, slots)):
             if self.owner[slot] >= 0:
                 self.slot_of[self.owner[slot]] = -1
-            column = x[:, j]
-            self.columns[slot] = column
-            big = np.nonzero(np.abs(column) > SUPPORT_FLOOR * np.abs(column).max())[0]
-            self.support[slot, :len(big)] = big
-            self.n_support[slot] = len(big)
+            self.columns[slot] = x[:, j]
+            entries = np.flatnonzero(big[:, j])
+            self.support[slot, :len(entries)] = entries
+            self.n_support[slot] = len(entries)
             self.owner[slot], self.slot_of[i], self.used[slot] = i, slot, self.clock
 
     def place(self, wheel: int, idx: np.ndarray) -> None:
