@@ -3,14 +3,17 @@
     python bench/bench.py run [--scene case1] [--t-end 0.52] [--set key=value ...]
     python bench/bench.py scaling [--sleepers 50 100 200 400] [--t-end 0.1] [--set ...]
     python bench/bench.py compare --a rail.formulation=beam --b rail.formulation=linear [--repeat 3]
+    python bench/bench.py profile [--set rail.formulation=linear]
 
 Every measurement runs in its own process (so its peak RSS is its own) and prints DOF,
 steps, CPU and wall time per simulated second, microseconds of CPU per step, Newton
 iterations per step, peak RSS and the size of result.h5 (microseconds per step for the whole
 run, set-up included, and for the time steps alone).  Absolute times on a shared
 machine drift: ``compare`` runs two configurations alternately and reports the median
-ratio, the figure that counts.  The defaults are the case-1 size of the issue: 100
-sleepers at 0.545 m, 6 + 6 elements per bay, dt = 1.8e-5 s, 0.52 s simulated.
+ratio, the figure that counts.  ``profile`` splits a step by Exudyn's own timers
+(residual evaluations, sparse solves, Python user functions, ...).  The defaults are the
+case-1 size of the issue: 100 sleepers at 0.545 m, 6 + 6 elements per bay, dt = 1.8e-5 s,
+0.52 s simulated.
 """
 
 from __future__ import annotations
@@ -46,6 +49,52 @@ print(json.dumps(dict(
 """
 
 
+_PROFILE = r"""
+import json, sys
+import exutrack.solve as S
+from exutrack.catalog import load
+from exutrack.model import build_model
+scene, t_end, sets = sys.argv[1], float(sys.argv[2]), sys.argv[3:]
+p, _ = load(scene, [*sets, f"run.t_end={t_end}"])
+settings = S.solver_settings
+def timed(p, n):
+    ss = settings(p, n)
+    ss.show.computationTime = True   # switches Exudyn's timers on
+    return ss
+S.solver_settings = timed
+model = build_model(p)
+ss = S.solver_settings(p, p.n_steps)
+S.solve_static(model, ss)
+r = S.run_dynamic(model, ss)
+t = model.mbs.sys["dynamicSolver"].timer
+n = r.attrs["n_steps"]
+parts = dict(residual=t.ODE2RHS + t.reactionForces + t.AERHS + t.ODE1RHS,
+             solve=t.newtonIncrement, factorization=t.factorization, jacobian=t.totalJacobian,
+             integration_formula=t.integrationFormula, python=t.python)
+parts["other"] = t.total - sum(parts.values())
+print(json.dumps(dict(steps=n, newton=r.attrs["newton_iterations"] / n,
+                      total=1e6 * t.total / n, **{k: 1e6 * v / n for k, v in parts.items()})))
+"""
+
+
+def profile(scene: str, t_end: float, sets: list[str]) -> None:
+    """Exudyn's own timers for one run: where the time of a step goes."""
+    out = subprocess.run([sys.executable, "-c", _PROFILE, scene, str(t_end), *sets],
+                         capture_output=True, text=True, cwd=tempfile.gettempdir())
+    if out.returncode:
+        raise RuntimeError(out.stderr.strip().splitlines()[-1] if out.stderr else "failed")
+    m = json.loads(out.stdout.strip().splitlines()[-1])
+    evaluations = m["newton"] + 1
+    print(f"{scene}: {m['steps']} steps, {m['newton']:.2f} Newton iterations per step; "
+          f"Exudyn's solver {m['total']:.0f} us per step, of which")
+    print(f"  residual evaluations  {m['residual']:7.1f} us ({evaluations:.2f} per step, "
+          f"{m['residual'] / evaluations:.1f} us each)")
+    print(f"  sparse solves         {m['solve']:7.1f} us ({m['newton']:.2f} per step, "
+          f"{m['solve'] / m['newton']:.1f} us each)")
+    for key in ("factorization", "jacobian", "integration_formula", "python", "other"):
+        print(f"  {key.replace('_', ' '):21s} {m[key]:7.1f} us")
+
+
 def measure(scene: str, t_end: float, sets: list[str]) -> dict:
     """One run in a child process; its figures."""
     out = subprocess.run([sys.executable, "-c", _CHILD, scene, str(t_end), *sets],
@@ -69,7 +118,7 @@ def show(label: str, m: dict) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="mode", required=True)
-    for name in ("run", "scaling", "compare"):
+    for name in ("run", "scaling", "compare", "profile"):
         sp = sub.add_parser(name)
         sp.add_argument("--scene", default="case1")
         # the scaling series starts at 50 sleepers, whose track the vehicle crosses in 0.1 s
@@ -86,6 +135,8 @@ def main() -> None:
     base = (CASE1_SIZE if args.scene == "case1" else []) + args.sets
     if args.mode == "run":
         show(args.scene, measure(args.scene, args.t_end, base))
+    elif args.mode == "profile":
+        profile(args.scene, args.t_end, base)
     elif args.mode == "scaling":
         per_step = {}
         for n in args.sleepers:
