@@ -28,9 +28,11 @@ supports, and Exudyn's linearisation of the vehicles alone.  For the linear
 rail it is Exudyn's J exactly (a test compares them); for the beam it is its
 tangent at the undeformed state, which leaves a residual of about 1e-6 after
 the update.  Constrained coordinates (the rail ends' rotation and axial
-displacement, the vehicles' longitudinal ones) are held: z does not reach the
-rail ends (the columns fall below 1e-12 within a few metres), and vertical
-contact forces do not load the longitudinal constraints to first order.
+displacement, the vehicles' longitudinal ones) are held and their reactions
+left to Exudyn's Newton iterations: z does not reach the rail ends (the columns
+fall below 1e-12 within a few metres) unless a wheel runs on an end element,
+and vertical contact forces do not load the longitudinal constraints to first
+order.
 """
 
 from __future__ import annotations
@@ -51,33 +53,34 @@ CONTACT_ITERATIONS = 30     #: Newton steps on the n_wheels contact forces (3-5 
 CONTACT_TOLERANCE = 1e-10   #: relative change of the contact forces that ends them
 COLUMN_BATCH = 8            #: rail nodes ahead of a wheel whose J^-1 columns are solved at once
 SUPPORT_FLOOR = 1e-12       #: |J^-1| entries below this fraction of a column's largest are cut
-EXACT_LIMIT = 0          #: largest system whose Exudyn Newton matrix is copied (dense)
 
 
 class Condensation:
     """Columns of J^-1 near the wheels and the condensed contact update of one run.
 
     The columns live in a "space": the free coordinates of the assembled J, each mapped to
-    its global ODE2 index."""
+    its global ODE2 index, and one more row and column of zeros that stands for every held
+    coordinate (a wheel on a rail end's element touches its held rotation)."""
 
     def __init__(self, model):
         self.model = model
         contact = model.contact
         self.blocks, self.space = assembled_blocks(model)
-        position = np.full(len(model.mbs.systemData.GetODE2Coordinates()), -1, dtype=np.int64)
-        position[self.space] = np.arange(len(self.space))
-        self.position = position
         n_space, nw = len(self.space), contact.n_wheels
+        self.held = n_space   #: the space index of every held coordinate
+        position = np.full(len(model.mbs.systemData.GetODE2Coordinates()), n_space, np.int64)
+        position[self.space] = np.arange(n_space)
+        self.position = position
         # room for the columns a bogie's front wheel solves until its rear wheel uses them
         wheelbase = max(v.wheelbase for v in model.params.vehicles)
         nodes = int(np.ceil(wheelbase / model.mesh.element_length.min())) + 2
         capacity = nw * (5 * (COLUMN_BATCH + 2) + 2 * nodes)
-        self.columns = np.zeros((capacity, n_space))
-        self.support = np.zeros((capacity, n_space), dtype=np.int32)  #: significant entries
-        self.n_support = np.zeros(capacity, dtype=np.int32)
+        self.columns = np.zeros((capacity + 1, n_space + 1))   # the last slot: held, zeros
+        self.support = np.zeros((capacity + 1, n_space), dtype=np.int32)  #: significant rows
+        self.n_support = np.zeros(capacity + 1, dtype=np.int32)
         self.owner = np.full(capacity, -1, dtype=np.int64)
         self.used = np.zeros(capacity, dtype=np.int64)
-        self.slot_of = np.full(n_space, -1, dtype=np.int64)
+        self.slot_of = np.full(n_space + 1, -1, dtype=np.int64)
         self.clock = 0
         self.entries = np.zeros((nw, 5), dtype=np.int64)   #: rail coordinates, then the wheel
         self.slots = np.zeros((nw, 5), dtype=np.int64)
@@ -104,6 +107,7 @@ class Condensation:
         self.lu = spla.splu(j)
         self.step = h
         self.slot_of[:] = -1
+        self.slot_of[self.held] = len(self.owner)
         self.owner[:] = -1
         self.stale[:] = True
 
@@ -111,20 +115,19 @@ class Condensation:
         """Slots holding the J^-1 columns of the space coordinates ``wanted`` (a wheel's
         entries: its four rail coordinates, then the wheel's)."""
         self.clock += 1
-        present = self.slot_of[wanted]
+        solved = self.slot_of[wanted]
         # columns in use by the other wheels, and those asked for, are never evicted
-        self.used[np.concatenate([self.slots[~self.stale].ravel(), present[present >= 0]])] = \
-            self.clock
-        missing = wanted[present < 0]
+        in_use = np.concatenate([self.slots[~self.stale].ravel(), solved[solved >= 0]])
+        self.used[in_use[in_use < len(self.used)]] = self.clock
+        missing = wanted[solved < 0]
         if len(missing):   # with the rail coordinates of the next few nodes
             rail = wanted[:4]
-            ahead = np.arange(rail.min(), min(rail.max() + 2 * COLUMN_BATCH, len(self.slot_of)))
+            ahead = np.arange(rail.min(), min(rail.max() + 2 * COLUMN_BATCH, self.held))
             self._solve(np.union1d(missing, ahead[self.slot_of[ahead] < 0]))
-        slots = self.slot_of[wanted]
-        self.used[slots] = self.clock
-        return slots
+        return self.slot_of[wanted]
 
     def _solve(self, wanted: np.ndarray) -> None:
+        """Solve J x = e_i for the space coordinates ``wanted`` into the least used slots."""
         rhs = np.zeros((len(self.space), len(wanted)))
         rhs[wanted, np.arange(len(wanted))] = 1.0
         x = self.lu.solve(rhs)
@@ -133,7 +136,7 @@ class Condensation:
         for j, (i, slot) in enumerate(zip(wanted, slots)):
             if self.owner[slot] >= 0:
                 self.slot_of[self.owner[slot]] = -1
-            self.columns[slot] = x[:, j]
+            self.columns[slot, :-1] = x[:, j]
             entries = np.flatnonzero(big[:, j])
             self.support[slot, :len(entries)] = entries
             self.n_support[slot] = len(entries)

@@ -32,6 +32,18 @@ def test_condensed_run_is_the_converged_newton_solution(form):
     assert np.abs(fast.contact_approach - ref.contact_approach).max() < 1e-10
 
 
+def test_wheel_on_a_rail_ends_element():
+    """A wheel on the first element loads the held end rotation, whose reaction the
+    condensed update leaves to Exudyn's Newton iterations: the run then agrees with the
+    converged one to Newton's relative tolerance (1e-4 of the ~50 kN force, 5 N)."""
+    p = short_case1(n_sleepers=46, t_end=0.002, **{"rail.formulation": "linear",
+                                                   "run.start_margin": 0.01, **CORRUGATION})
+    fast, ref = simulate(p), reference(p)
+    assert fast.wheel_x[-1, 0] < p.track.sleeper_spacing / 6   # on the first element
+    tolerance = p.solver.rel_tol * ref.contact_force.max()
+    assert np.abs(fast.contact_force - ref.contact_force).max() < tolerance
+
+
 def test_condensation_with_contact_damping_loss_of_contact_and_two_vehicles():
     """ch > 0 (the damper's convective rate), a rough rail that unloads the wheels (14 % of
     the time), and eight wheels of two vehicles coupled through one track: still the
