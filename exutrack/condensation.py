@@ -205,7 +205,7 @@ def add_beam_elements(model, axial: np.ndarray, triplets: dict) -> None:
     p, c, mesh = model.params, model.coords, model.mesh
     cache = {}
     for e, le in enumerate(mesh.element_length):
-        key = round(float(le), 12)
+        key = float(le)
         if key not in cache:
             cache[key] = beam_element_matrices(p, float(le))
         dofs = np.array([axial[e], c.rail_w[e], c.rail_theta[e],

@@ -44,14 +44,20 @@ class _Assembler:
         self.parts = {"m": [], "k": [], "d": []}
 
     def add(self, which: str, dofs: np.ndarray, block: np.ndarray) -> None:
-        r, c = np.meshgrid(dofs, dofs, indexing="ij")
-        self.parts[which].append((r.ravel(), c.ravel(), np.asarray(block).ravel()))
+        """Blocks (n, k, k) on coordinates dofs (n, k); one block of (k, k) on (k,) too."""
+        dofs = np.atleast_2d(dofs)
+        block = np.asarray(block, float).reshape(dofs.shape + dofs.shape[-1:])
+        rows = np.broadcast_to(dofs[:, :, None], block.shape)
+        cols = np.broadcast_to(dofs[:, None, :], block.shape)
+        self.parts[which].append((rows.ravel(), cols.ravel(), block.ravel()))
 
-    def spring(self, dofs: np.ndarray, shape: np.ndarray, k: float, c: float) -> None:
-        """A spring-damper on the relative coordinate shape . q[dofs]."""
-        outer = np.outer(shape, shape)
-        self.add("k", dofs, k * outer)
-        self.add("d", dofs, c * outer)
+    def spring(self, dofs: np.ndarray, shape: np.ndarray, k, c) -> None:
+        """Spring-dampers on the relative coordinates shape . q[dofs] (one per row)."""
+        dofs, shape = np.atleast_2d(dofs), np.atleast_2d(shape)
+        outer = shape[:, :, None] * shape[:, None, :]
+        n = len(dofs)
+        self.add("k", dofs, np.broadcast_to(k, (n,))[:, None, None] * outer)
+        self.add("d", dofs, np.broadcast_to(c, (n,))[:, None, None] * outer)
 
     def matrix(self, which: str) -> sp.csr_matrix:
         if not self.parts[which]:
@@ -77,10 +83,12 @@ def track_matrices(p: Params, mesh: RailMesh, rail_elements: bool = True
     n_bal = n_sl if v.ballast_dofs else 0
     a = _Assembler(n_rail + n_sl + n_bal)
     rail = _Assembler(n_rail)
-    for e, le in enumerate(mesh.element_length if rail_elements else ()):
-        dofs = np.arange(2 * e, 2 * e + 4)
-        ke = tim.stiffness_matrix(sec.ei, sec.kga, le)
-        me = tim.mass_matrix(sec.rho_a, sec.rho_i, sec.ei, sec.kga, le)
+    if rail_elements:   # the element matrices of each distinct length, on every element
+        lengths, which = np.unique(mesh.element_length, return_inverse=True)
+        ke = np.array([tim.stiffness_matrix(sec.ei, sec.kga, le) for le in lengths])[which]
+        me = np.array([tim.mass_matrix(sec.rho_a, sec.rho_i, sec.ei, sec.kga, le)
+                       for le in lengths])[which]
+        dofs = 2 * np.arange(len(mesh.element_length))[:, None] + np.arange(4)
         for target in (a, rail):
             target.add("k", dofs, ke)
             target.add("m", dofs, me)
@@ -104,13 +112,10 @@ def track_matrices(p: Params, mesh: RailMesh, rail_elements: bool = True
     e, xi = mesh.locate(mesh.spring_x)
     le = mesh.element_length[e]
     shapes = tim.displacement_shapes(xi, le, tim.shear_parameter(sec.ei, sec.kga, le))
-    n = p.pad.n_springs
-    for j in range(len(mesh.spring_x)):
-        dofs = np.array([2 * e[j], 2 * e[j] + 1, 2 * e[j] + 2, 2 * e[j] + 3,
-                         sleeper0 + mesh.spring_sleeper[j]])
-        wt = mesh.spring_weight[j]
-        a.spring(dofs, np.append(shapes[j], -1.0), wt * p.pad.stiffness / n,
-                 wt * p.pad.damping / n)
+    n, wt = p.pad.n_springs, mesh.spring_weight
+    dofs = np.column_stack([2 * e[:, None] + np.arange(4), sleeper0 + mesh.spring_sleeper])
+    a.spring(dofs, np.column_stack([shapes, -np.ones(len(e))]), wt * p.pad.stiffness / n,
+             wt * p.pad.damping / n)
     return (a.matrix("m"), a.matrix("k"), a.matrix("d"), n_rail,
             np.arange(ballast0, ballast0 + n_bal) if n_bal else np.array([], int))
 
