@@ -214,10 +214,7 @@ def add_beam_elements(model, axial: np.ndarray, triplets: dict) -> None:
         for name, block in zip("mkd", cache[key]):
             triplets[name].append((r.ravel(), col.ravel(), block.ravel()))
     if p.rail.rayleigh_alpha > 0:   # as exutrack.rail.add_mass_damping
-        tributary = np.zeros(mesh.n_nodes)
-        tributary[:-1] += mesh.element_length / 2
-        tributary[1:] += mesh.element_length / 2
-        damping = p.rail.rayleigh_alpha * p.rail.mass_per_length * tributary
+        damping = p.rail.rayleigh_alpha * p.rail.mass_per_length * mesh.tributary_length
         triplets["d"].append((c.rail_w, c.rail_w, damping))
 
 

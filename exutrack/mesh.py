@@ -51,6 +51,14 @@ class RailMesh:
     def length(self) -> float:
         return float(self.x[-1])
 
+    @property
+    def tributary_length(self) -> np.ndarray:
+        """Rail length lumped at each node: half of each adjacent element [m]."""
+        tributary = np.zeros(self.n_nodes)
+        tributary[:-1] += self.element_length / 2
+        tributary[1:] += self.element_length / 2
+        return tributary
+
     def locate(self, x: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Element index and local coordinate xi in [0, 1] of positions ``x``."""
         x = np.asarray(x, float)

@@ -136,10 +136,7 @@ def add_track_weight(mbs: exu.MainSystem, p: Params, mesh: RailMesh, rail: RailI
                      sub: SubstructureItems) -> None:
     """Self-weight of rail (lumped at the nodes), sleepers and ballast blocks, as nodal loads."""
     g = p.run.gravity
-    tributary = np.zeros(mesh.n_nodes)
-    tributary[:-1] += mesh.element_length / 2
-    tributary[1:] += mesh.element_length / 2
-    for i, length in enumerate(tributary):
+    for i, length in enumerate(mesh.tributary_length):
         mbs.AddLoad(LoadCoordinate(markerNumber=rail.marker(mbs, i),
                                    load=-g * p.rail.mass_per_length * length))
     masses = [(n, wt * p.sleeper.mass) for n, wt in zip(sub.sleeper_nodes, mesh.sleeper_weight)]

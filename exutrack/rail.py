@@ -109,10 +109,7 @@ def add_beam_element(mbs: exu.MainSystem, r: RailParams, node0: int, node1: int,
 def add_mass_damping(mbs: exu.MainSystem, rail: RailItems, mesh: RailMesh,
                      c_per_length: float, ground_marker: int) -> None:
     """Mass-proportional damping lumped at the nodes: a damper to ground of c * tributary length."""
-    tributary = np.zeros(mesh.n_nodes)
-    tributary[:-1] += mesh.element_length / 2
-    tributary[1:] += mesh.element_length / 2
-    for i, length in enumerate(tributary):
+    for i, length in enumerate(mesh.tributary_length):
         mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
             markerNumbers=[ground_marker, rail.marker(mbs, i)], stiffness=0.0,
             damping=c_per_length * length))

@@ -32,6 +32,18 @@ def test_condensed_run_is_the_converged_newton_solution(form):
     assert np.abs(fast.contact_approach - ref.contact_approach).max() < 1e-10
 
 
+@pytest.mark.parametrize("form", ["linear", "beam"])
+def test_condensation_with_rail_rayleigh_damping(form):
+    """Rayleigh damping of the rail (the beam's element damping and nodal mass dampers)
+    enters the assembled J too: the run is the converged one to 0.01 N."""
+    p = short_case1(n_sleepers=46, t_end=0.003, **{
+        "rail.formulation": form, "rail.rayleigh_alpha": 5.0, "rail.rayleigh_beta": 1e-5,
+        **CORRUGATION})
+    fast, ref = simulate(p), reference(p)
+    assert fast.attrs["newton_iterations"] == fast.attrs["n_steps"]
+    assert np.abs(fast.contact_force - ref.contact_force).max() < 0.01
+
+
 def test_wheel_on_a_rail_ends_element():
     """A wheel on the first element loads the held end rotation, whose reaction the
     condensed update leaves to Exudyn's Newton iterations: the run then agrees with the
