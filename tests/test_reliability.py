@@ -96,7 +96,9 @@ NUMERIC = _numeric_fields()
 def test_random_values_below_the_range_are_rejected_by_name(field, below):
     """Any value under a field's lower bound (or NaN) is refused, naming the field."""
     key, low, low_open = field
-    for value in (low - below, math.nan):
+    # strictly below even where ``below`` vanishes in the round-off of a large bound (1e9 Pa)
+    under = min(low - below, math.nextafter(low, -math.inf))
+    for value in (under, math.nan):
         with pytest.raises(ParameterError) as err:
             Params().replace(**{key: value})
         assert key in str(err.value)
