@@ -3,13 +3,20 @@
 The same track matrices (:mod:`exutrack.track_matrices`), vehicle matrices
 (:meth:`exutrack.vehicle.Vehicle.matrices`), Hertz law with local compliance and
 irregularity as exutrack's linear formulation, but none of Exudyn: Newmark's average
-acceleration rule (beta = 1/4, gamma = 1/2), one sparse LU of the track's effective matrix
-for the whole run, and the contact condensed to an n_wheels x n_wheels problem per step,
+acceleration rule (beta = 1/4, gamma = 1/2), one banded Cholesky factorisation of the
+track's effective matrix S for the whole run (its coordinates reordered by reverse
+Cuthill-McKee, half-bandwidth 8 at the case-1 size), and the contact condensed to an
+n_wheels x n_wheels problem per step,
 
     u = u* - H F,   H = S^-1 G,   delta0 = G^T u* + eta - (G^T H) F,   F = Hertz(delta0, rate),
 
-solved by Newton's method, with the columns of S^-1 kept while the wheels are near them.
-Vehicle and track meet only at the contact, so S is two blocks.
+solved by Newton's method, with the columns of S^-1 under each wheel kept while it runs on
+their element (cut where they fall below ``COLUMN_FLOOR`` of their largest entry).  Vehicle
+and track meet only at the contact, so S is two blocks.  The contact geometry of every step
+is computed once before the time loop (as :meth:`exutrack.contact.ContactGeometry.plan`
+does), and the time loop is one compiled kernel (:func:`exutrack.kernels.compiled`): per
+step two sparse products, one banded solve, the condensed contact and the Newmark update,
+without allocations.
 
     from bench.plain_solver import simulate_plain
     time, force = simulate_plain(exutrack.parameters("case1", {"run.t_end": 0.05}))
@@ -17,19 +24,25 @@ Vehicle and track meet only at the contact, so S is two blocks.
 
 from __future__ import annotations
 
+import time as clock
+
 import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from exutrack import timoshenko as tim
 from exutrack.contact import hertz_law
+from exutrack.kernels import compiled
 from exutrack.layout import build_layout
 from exutrack.model import excitation, train
 from exutrack.track_matrices import track_matrices
 
 BETA, GAMMA = 0.25, 0.5
-NEWTON_STEPS = 30
+NEWTON_STEPS = 30           #: Newton steps on the contact forces (3-5 are typical)
+NEWTON_TOLERANCE = 1e-10    #: relative change of the contact forces that ends them
+COLUMN_FLOOR = 1e-20        #: S^-1 column entries below this fraction of its largest are cut
 
 
 class PlainModel:
@@ -62,9 +75,12 @@ class PlainModel:
         self.excitation = excitation(p)
         self.element_dofs = self.layout.element_dofs()
 
-    def contact_geometry(self, t: float):
-        """(rail coordinates (free numbering, -1 held), N, dN/dx, c kh, eta, eta') per wheel."""
-        x = self.x0 + self.p.run.speed * t
+    def contact_geometry(self, t):
+        """(rail coordinates (free numbering, -1 held), N, dN/dx, c kh, eta, eta') per wheel
+        at time t [s], or at every time of an array t (then with a time axis after the
+        wheels')."""
+        t = np.asarray(t, float)
+        x = self.x0.reshape((-1,) + (1,) * t.ndim) + self.p.run.speed * t
         mesh, sec = self.layout.mesh, self.layout.section
         e, xi = mesh.locate(x)
         le = mesh.element_length[e]
@@ -73,8 +89,18 @@ class PlainModel:
         n_x = tim.displacement_shapes_dx(xi, le, phi)
         c = (tim.local_compliance(xi, le, sec.ei, sec.kga) if self.p.contact.local_compliance
              else np.zeros_like(xi))
-        eta, slope = self.excitation.at(x[:, None], (x - self.x0)[:, None])
-        return self.position[self.element_dofs[e]], n, n_x, c * self.kh, eta[:, 0], slope[:, 0]
+        wide = x if t.ndim else x[:, None]
+        eta, slope = self.excitation.at(wide, wide - self.x0.reshape(wide.shape[:1] + (1,)))
+        if not t.ndim:
+            eta, slope = eta[:, 0], slope[:, 0]
+        kh = self.kh.reshape(c.shape[:1] + (1,) * t.ndim)
+        return self.position[self.element_dofs[e]], n, n_x, c * kh, eta, slope
+
+    def schedule(self, h: float, n_steps: int) -> tuple[np.ndarray, ...]:
+        """:meth:`contact_geometry` of every step t = k h, k = 0 .. n_steps, step-major
+        (one contiguous row per step and array)."""
+        rows = self.contact_geometry(np.arange(n_steps + 1) * h)
+        return tuple(np.ascontiguousarray(np.moveaxis(a, 1, 0)) for a in rows)
 
 
 def _gravity(v, g: float) -> np.ndarray:
@@ -85,125 +111,286 @@ def _gravity(v, g: float) -> np.ndarray:
     return f
 
 
-class Columns:
-    """Columns of a factorised matrix's inverse, solved when first asked for and kept."""
+class BandedCholesky:
+    """S = L L^T of a symmetric banded matrix (scipy's ``cholesky_banded``), with L's rows
+    laid out for the compiled substitutions of :func:`band_solve`: ``forward[i, k]`` =
+    L[i, i-k], ``backward[i, k]`` = L[i+k, i] (zero off the matrix), ``inverse_diagonal``."""
 
-    def __init__(self, lu, n: int):
-        self.lu, self.n, self.cache = lu, n, {}
-        self.zero = np.zeros(n)   #: the column of a held coordinate
+    def __init__(self, s: sp.spmatrix):
+        s = sp.tril(0.5 * (s + s.T)).tocoo()   # symmetric to round-off; Cholesky wants it exactly
+        n, kd = s.shape[0], int((s.row - s.col).max())
+        ab = np.zeros((kd + 1, n))
+        ab[s.row - s.col, s.col] = s.data
+        lower = la.cholesky_banded(ab, lower=True)
+        for k in range(1, kd + 1):
+            lower[k, n - k:] = 0.0
+        self.bandwidth = kd
+        self.backward = np.ascontiguousarray(lower.T)
+        self.forward = np.zeros((n, kd + 1))
+        for k in range(kd + 1):
+            self.forward[k:, k] = lower[k, :n - k]
+        self.inverse_diagonal = 1.0 / lower[0]
 
-    def __call__(self, i: int) -> np.ndarray:
-        if i not in self.cache:
-            e = np.zeros(self.n)
-            e[i] = 1.0
-            self.cache[i] = self.lu.solve(e)
-        return self.cache[i]
-
-    def forget_behind(self, i: int) -> None:
-        for k in [k for k in self.cache if k < i]:
-            del self.cache[k]
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        x = np.array(b, float)
+        band_solve(self.forward, self.backward, self.inverse_diagonal, x, 0)
+        return x
 
 
-def _condensed_forces(d_star, rate_star, c_mat, cx_mat, kh, ckh, ch, speed, rate_factor):
-    """F = Hertz(d* - C F, rate* - (rate_factor C + V Cx) F) for all wheels, by Newton."""
-    nw = len(d_star)
-    f = np.zeros(nw)
-    for _ in range(NEWTON_STEPS):
-        d0 = d_star - c_mat @ f
-        rate = rate_star - (rate_factor * c_mat + speed * cx_mat) @ f
-        law, jac = np.zeros(nw), np.eye(nw)
+@compiled
+def band_solve(forward, backward, inverse_diagonal, x, first):
+    """x = S^-1 x in place (rows before ``first`` of x are zero on entry)."""
+    n, kd = inverse_diagonal.shape[0], forward.shape[1] - 1
+    for i in range(first, n):
+        s = x[i]
+        for k in range(1, min(kd, i - first) + 1):
+            s -= forward[i, k] * x[i - k]
+        x[i] = s * inverse_diagonal[i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(1, min(kd, n - 1 - i) + 1):
+            s -= backward[i, k] * x[i + k]
+        x[i] = s * inverse_diagonal[i]
+
+
+@compiled
+def _csr_product(indptr, indices, data, x, out, accumulate):
+    """out (+)= A x for a CSR matrix A."""
+    for i in range(indptr.shape[0] - 1):
+        s = 0.0
+        for p in range(indptr[i], indptr[i + 1]):
+            s += data[p] * x[indices[p]]
+        out[i] = out[i] + s if accumulate else s
+
+
+@compiled
+def _column(forward, backward, inverse_diagonal, dof, column, bounds):
+    """Column ``dof`` of S^-1 into ``column`` and the rows [lo, hi) that hold its entries
+    above COLUMN_FLOOR of its largest into ``bounds``; the held coordinate (dof = n) has
+    none."""
+    n = inverse_diagonal.shape[0]
+    bounds[0], bounds[1] = 0, 0
+    if dof >= n:
+        return
+    column[:] = 0.0
+    column[dof] = 1.0
+    band_solve(forward, backward, inverse_diagonal, column[:n], dof)
+    big = np.abs(column[:n]).max() * COLUMN_FLOOR
+    lo, hi = 0, n
+    while abs(column[lo]) <= big:
+        lo += 1
+    while abs(column[hi - 1]) <= big:
+        hi -= 1
+    bounds[0], bounds[1] = lo, hi
+
+
+@compiled
+def _small_solve(a, b, x):
+    """x = a^-1 b by Gaussian elimination with partial pivoting (a and b overwritten)."""
+    n = b.shape[0]
+    for c in range(n):
+        p = c
+        for r in range(c + 1, n):
+            if abs(a[r, c]) > abs(a[p, c]):
+                p = r
+        if p != c:
+            for k in range(n):
+                a[c, k], a[p, k] = a[p, k], a[c, k]
+            b[c], b[p] = b[p], b[c]
+        for r in range(c + 1, n):
+            factor = a[r, c] / a[c, c]
+            for k in range(c, n):
+                a[r, k] -= factor * a[c, k]
+            b[r] -= factor * b[c]
+    for r in range(n - 1, -1, -1):
+        s = b[r]
+        for k in range(r + 1, n):
+            s -= a[r, k] * x[k]
+        x[r] = s / a[r, r]
+
+
+@compiled
+def _time_loop(first, last, h, m_ptr, m_ind, m_val, c_ptr, c_ind, c_val, forward, backward,
+               inverse_diagonal, mv, dv, inv_v, fv, wheel, kh, ch, speed, idx, shape, shape_dx,
+               ckh, eta, slope, ut, vt, at, uv, vv, av, columns, column_dof, bounds, slot,
+               forces):
+    """Steps ``first`` .. ``last`` (t = k h) of Newmark's rule with the condensed contact.
+
+    Track state (ut, vt, at) in the banded order with one more entry, always zero, for the
+    held coordinates (index n); vehicle state (uv, vv, av).  ``columns[j, s]`` holds the
+    S^-1 column of coordinate ``column_dof[j, s]`` (rows ``bounds[j, s]``) and ``slot[j, q]``
+    the one of wheel j's q-th rail coordinate.  Forces of step k into ``forces[k]``."""
+    n, nv, nw, nq = inverse_diagonal.shape[0], fv.shape[0], wheel.shape[0], idx.shape[2]
+    a0, a1 = 1.0 / (BETA * h * h), GAMMA / (BETA * h)
+    v_u, v_v, v_a = a1, GAMMA / BETA - 1.0, h * (GAMMA / (2.0 * BETA) - 1.0)   # velocity
+    a_v, a_a = 1.0 / (BETA * h), 1.0 / (2.0 * BETA) - 1.0                       # acceleration
+    x1, x2, us = np.zeros(n), np.zeros(n), np.zeros(n + 1)
+    y1, y2, rv, uvs = np.zeros(nv), np.zeros(nv), np.zeros(nv), np.zeros(nv)
+    c_mat, cx_mat = np.zeros((nw, nw)), np.zeros((nw, nw))
+    jac, rhs, step = np.zeros((nw, nw)), np.zeros(nw), np.zeros(nw)
+    d_star, rate_star, f, law = np.zeros(nw), np.zeros(nw), np.zeros(nw), np.zeros(nw)
+    taken = np.zeros(nq, dtype=np.bool_)
+    chosen = np.zeros(nq, dtype=np.int64)
+    for k in range(first, last + 1):
+        # predictors: the step without contact forces
+        for i in range(n):
+            x1[i] = a0 * ut[i] + a_v * vt[i] + a_a * at[i]
+            x2[i] = a1 * ut[i] + v_v * vt[i] + v_a * at[i]
+        _csr_product(m_ptr, m_ind, m_val, x1, us, False)
+        _csr_product(c_ptr, c_ind, c_val, x2, us, True)
+        band_solve(forward, backward, inverse_diagonal, us[:n], 0)
+        for i in range(nv):
+            y1[i] = a0 * uv[i] + a_v * vv[i] + a_a * av[i]
+            y2[i] = a1 * uv[i] + v_v * vv[i] + v_a * av[i]
+        for i in range(nv):
+            s = fv[i]
+            for r in range(nv):
+                s += mv[i, r] * y1[r] + dv[i, r] * y2[r]
+            rv[i] = s
+        for i in range(nv):
+            s = 0.0
+            for r in range(nv):
+                s += inv_v[i, r] * rv[r]
+            uvs[i] = s
+        # the S^-1 columns under each wheel: kept from its last element, the others solved
         for j in range(nw):
-            law[j], _, kt = hertz_law(d0[j], rate[j], kh[j], ckh[j], ch)
-            if law[j] > 0:
-                jac[j] += kt * c_mat[j] + ch * (rate_factor * c_mat[j] + speed * cx_mat[j])
-        step = np.linalg.solve(jac, f - law)
-        f -= step
-        if np.abs(step).max() <= 1e-10 * max(1.0, np.abs(f).max()):
-            break
-    return np.maximum(f, 0.0)
+            fresh = True
+            for q in range(nq):
+                if column_dof[j, slot[j, q]] != idx[k, j, q]:
+                    fresh = False
+            if fresh:
+                continue
+            taken[:] = False
+            for q in range(nq):
+                chosen[q] = -1
+                for s in range(nq):
+                    if not taken[s] and column_dof[j, s] == idx[k, j, q]:
+                        chosen[q], taken[s] = s, True
+                        break
+            for q in range(nq):
+                if chosen[q] < 0:
+                    s = 0
+                    while taken[s]:
+                        s += 1
+                    _column(forward, backward, inverse_diagonal, idx[k, j, q], columns[j, s],
+                            bounds[j, s])
+                    column_dof[j, s], chosen[q], taken[s] = idx[k, j, q], s, True
+            for q in range(nq):
+                slot[j, q] = chosen[q]
+        # the contact terms: d*, rate*, C = G^T H and its convective part Cx
+        for j in range(nw):
+            iw = wheel[j]
+            w_star, w_rate, w_x = 0.0, 0.0, 0.0
+            for q in range(nq):
+                r = idx[k, j, q]
+                w_star += shape[k, j, q] * us[r]
+                w_x += shape_dx[k, j, q] * us[r]
+                if r < n:
+                    w_rate += shape[k, j, q] * (v_u * (us[r] - ut[r]) - v_v * vt[r] - v_a * at[r])
+            v_wheel = v_u * (uvs[iw] - uv[iw]) - v_v * vv[iw] - v_a * av[iw]
+            d_star[j] = w_star + eta[k, j] - uvs[iw]
+            rate_star[j] = w_rate - v_wheel + speed * (w_x + slope[k, j])
+            for i in range(nw):
+                c, cx = inv_v[iw, wheel[i]], 0.0
+                for q in range(nq):
+                    r = idx[k, j, q]
+                    hr = 0.0   # H_i at row r
+                    for l in range(nq):
+                        s = slot[i, l]
+                        if bounds[i, s, 0] <= r < bounds[i, s, 1]:
+                            hr += shape[k, i, l] * columns[i, s, r]
+                    c += shape[k, j, q] * hr
+                    cx += shape_dx[k, j, q] * hr
+                c_mat[j, i], cx_mat[j, i] = c, cx
+        # F = Hertz(d* - C F, rate* - (a1 C + V Cx) F), by Newton's method
+        f[:] = 0.0
+        for _ in range(NEWTON_STEPS):
+            for j in range(nw):
+                d0, rate = d_star[j], rate_star[j]
+                for i in range(nw):
+                    d0 -= c_mat[j, i] * f[i]
+                    rate -= (a1 * c_mat[j, i] + speed * cx_mat[j, i]) * f[i]
+                law[j], _, kt = hertz_law(d0, rate, kh[j], ckh[k, j], ch)
+                for i in range(nw):
+                    jac[j, i] = 1.0 if i == j else 0.0
+                    if law[j] > 0.0:
+                        jac[j, i] += kt * c_mat[j, i] + ch * (a1 * c_mat[j, i]
+                                                              + speed * cx_mat[j, i])
+                rhs[j] = f[j] - law[j]
+            _small_solve(jac, rhs, step)
+            big_step, big_f = 0.0, 1.0
+            for j in range(nw):
+                f[j] -= step[j]
+                big_step = max(big_step, abs(step[j]))
+                big_f = max(big_f, abs(f[j]))
+            if big_step <= NEWTON_TOLERANCE * big_f:
+                break
+        for j in range(nw):
+            f[j] = max(f[j], 0.0)
+            forces[k, j] = f[j]
+        # u = u* - H F on the rail, u* + S_v^-1 (wheel columns) F on the vehicles
+        for i in range(nw):
+            for l in range(nq):
+                s = slot[i, l]
+                g = f[i] * shape[k, i, l]
+                for r in range(bounds[i, s, 0], bounds[i, s, 1]):
+                    us[r] -= g * columns[i, s, r]
+            for r in range(nv):
+                uvs[r] += f[i] * inv_v[r, wheel[i]]
+        # Newmark's update of velocities and accelerations
+        for i in range(n):
+            a_new = a0 * (us[i] - ut[i]) - a_v * vt[i] - a_a * at[i]
+            vt[i] += h * ((1.0 - GAMMA) * at[i] + GAMMA * a_new)
+            at[i], ut[i] = a_new, us[i]
+        for i in range(nv):
+            a_new = a0 * (uvs[i] - uv[i]) - a_v * vv[i] - a_a * av[i]
+            vv[i] += h * ((1.0 - GAMMA) * av[i] + GAMMA * a_new)
+            av[i], uv[i] = a_new, uvs[i]
 
 
 def simulate_plain(p, timing: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(time [s], contact force of every wheel [N], shape (n_wheels, nt)) of tree ``p``, from
     the static equilibrium, with Newmark's rule and the condensed contact.  ``timing``
-    receives the CPU time of the time steps alone [s] under ``"step_cpu_time"``."""
-    import time as clock
-
+    receives CPU times [s]: of the time steps alone under ``"step_cpu_time"`` (the compiled
+    loop), of the set-up (matrices, factorisation, static state, contact schedule, loading
+    the compiled kernels) under ``"setup_cpu_time"``."""
+    setup0 = clock.process_time()
     m = PlainModel(p)
     h, n_steps = p.run.dt, p.n_steps
     a0, a1 = 1 / (BETA * h * h), GAMMA / (BETA * h)
-    s_track = (m.kt + a1 * m.ct + a0 * m.mt).tocsc()
-    s_veh = m.kv + a1 * m.dv + a0 * m.mv
-    cols_t = Columns(spla.splu(s_track), s_track.shape[0])
-    lu_v = la.lu_factor(s_veh)
-    inv_v = la.lu_solve(lu_v, np.eye(len(s_veh)))
-    ut, uv, vt, vv, at, av = static_state(m)
-    times, forces = [0.0], [static_forces(m, ut, uv)]
-    ch, speed = p.contact.ch, p.run.speed
+    s_track = (m.kt + a1 * m.ct + a0 * m.mt).tocsr()
+    n = s_track.shape[0]
+    order = reverse_cuthill_mckee(s_track, symmetric_mode=True)   # banded coordinates
+    banded = np.full(n + 1, n, dtype=np.int64)   # free numbering -> banded; -1 (held) -> n
+    banded[order] = np.arange(n)
+    chol = BandedCholesky(s_track[order][:, order])
+    mt, ct = (x[order][:, order].tocsr() for x in (m.mt, m.ct))
+    for x in (mt, ct):
+        x.sort_indices()
+    inv_v = la.inv(m.kv + a1 * m.dv + a0 * m.mv)
+    idx, shape, shape_dx, ckh, eta, slope = m.schedule(h, n_steps)
+    idx = banded[idx]
+    ut0, uv, vt0, vv, at0, av = static_state(m)
+    ut, vt, at = (np.concatenate([x[order], [0.0]]) for x in (ut0, vt0, at0))
+    nw, nq = idx.shape[1], idx.shape[2]
+    columns = np.zeros((nw, nq, n + 1))
+    column_dof = np.full((nw, nq), -1, dtype=np.int64)
+    bounds = np.zeros((nw, nq, 2), dtype=np.int64)
+    slot = np.tile(np.arange(nq), (nw, 1))
+    forces = np.zeros((n_steps + 1, nw))
+    forces[0] = static_forces(m, ut0, uv)
+    args = (mt.indptr, mt.indices, mt.data, ct.indptr, ct.indices, ct.data, chol.forward,
+            chol.backward, chol.inverse_diagonal, m.mv, m.dv, inv_v, m.fv, m.wheel, m.kh,
+            p.contact.ch, p.run.speed, idx, shape, shape_dx, ckh, eta, slope)
+    state = (ut, vt, at, uv, vv, av, columns, column_dof, bounds, slot, forces)
+    _time_loop(1, 0, h, *args, *state)   # no step: loads (or compiles) the kernel
     loop0 = clock.process_time()
-    for k in range(1, n_steps + 1):
-        t = k * h
-        idx, n, n_x, ckh, eta, slope = m.contact_geometry(t)
-        # predictors: the step without contact forces
-        rt = m.mt @ (a0 * ut + v_term(h) * vt + acc_term() * at) + \
-            m.ct @ (a1 * ut + (GAMMA / BETA - 1) * vt + h * (GAMMA / (2 * BETA) - 1) * at)
-        rv = m.fv + m.mv @ (a0 * uv + v_term(h) * vv + acc_term() * av) + \
-            m.dv @ (a1 * uv + (GAMMA / BETA - 1) * vv + h * (GAMMA / (2 * BETA) - 1) * av)
-        ut_star = cols_t.lu.solve(rt)
-        uv_star = la.lu_solve(lu_v, rv)
-        # the contact: columns H_j = S^-1 g_j, g_j = N_j on the rail and -1 on the wheel
-        ht = np.einsum("jq,jqn->jn", np.where(idx >= 0, n, 0.0),
-                       np.array([[cols_t(i) if i >= 0 else cols_t.zero for i in row]
-                                 for row in idx]))
-        hv = -inv_v[:, m.wheel].T
-        d_star, rate_star, c_mat, cx_mat = _contact_terms(
-            m, idx, n, n_x, eta, slope, ut_star, uv_star, ut, uv, vt, vv, at, av, ht, hv, h,
-            speed)
-        f = _condensed_forces(d_star, rate_star, c_mat, cx_mat, m.kh, ckh, ch, speed, a1)
-        ut_new, uv_new = ut_star - ht.T @ f, uv_star - hv.T @ f
-        at_new = a0 * (ut_new - ut) - v_term(h) * vt - acc_term() * at
-        av_new = a0 * (uv_new - uv) - v_term(h) * vv - acc_term() * av
-        vt = vt + h * ((1 - GAMMA) * at + GAMMA * at_new)
-        vv = vv + h * ((1 - GAMMA) * av + GAMMA * av_new)
-        ut, uv, at, av = ut_new, uv_new, at_new, av_new
-        cols_t.forget_behind(int(idx[idx >= 0].min()) - 40)
-        times.append(t)
-        forces.append(f)
+    _time_loop(1, n_steps, h, *args, *state)
+    loop = clock.process_time() - loop0
     if timing is not None:
-        timing["step_cpu_time"] = clock.process_time() - loop0
-    return np.array(times), np.array(forces).T
-
-
-def v_term(h: float) -> float:
-    return 1 / (BETA * h)
-
-
-def acc_term() -> float:
-    return 1 / (2 * BETA) - 1
-
-
-def _contact_terms(m, idx, n, n_x, eta, slope, ut_star, uv_star, ut, uv, vt, vv, at, av, ht,
-                   hv, h, speed):
-    """d*, rate*, C = G^T H and its convective Cx for the step (see the module docstring)."""
-    a1 = GAMMA / (BETA * h)
-    nw = len(idx)
-    d_star, rate_star = np.zeros(nw), np.zeros(nw)
-    c_mat, cx_mat = np.zeros((nw, nw)), np.zeros((nw, nw))
-    for j in range(nw):
-        ok = idx[j] >= 0
-        rows, nj, nxj = idx[j][ok], n[j][ok], n_x[j][ok]
-        w_star = nj @ ut_star[rows]
-        v_rail = a1 * (ut_star[rows] - ut[rows]) - (GAMMA / BETA - 1) * vt[rows] \
-            - h * (GAMMA / (2 * BETA) - 1) * at[rows]
-        iw = m.wheel[j]
-        v_wheel = a1 * (uv_star[iw] - uv[iw]) - (GAMMA / BETA - 1) * vv[iw] \
-            - h * (GAMMA / (2 * BETA) - 1) * av[iw]
-        d_star[j] = w_star + eta[j] - uv_star[iw]
-        rate_star[j] = nj @ v_rail - v_wheel + speed * (nxj @ ut_star[rows] + slope[j])
-        for i in range(nw):
-            c_mat[j, i] = nj @ ht[i][rows] - hv[i][iw]
-            cx_mat[j, i] = nxj @ ht[i][rows]
-    return d_star, rate_star, c_mat, cx_mat
+        timing["step_cpu_time"] = loop
+        timing["setup_cpu_time"] = loop0 - setup0
+    return np.arange(n_steps + 1) * h, forces.T
 
 
 def static_state(m: PlainModel):
