@@ -15,8 +15,8 @@ their element (cut where they fall below ``COLUMN_FLOOR`` of their largest entry
 and track meet only at the contact, so S is two blocks.  The contact geometry of every step
 is computed once before the time loop (as :meth:`exutrack.contact.ContactGeometry.plan`
 does), and the time loop is one compiled kernel (:func:`exutrack.kernels.compiled`): per
-step two sparse products, one banded solve, the condensed contact and the Newmark update,
-without allocations.
+step the products of M and C (banded, by diagonals), one banded solve, the condensed
+contact and the Newmark update, without allocations.
 
     from bench.plain_solver import simulate_plain
     time, force = simulate_plain(exutrack.parameters("case1", {"run.t_end": 0.05}))
@@ -139,28 +139,42 @@ class BandedCholesky:
 
 @compiled
 def band_solve(forward, backward, inverse_diagonal, x, first):
-    """x = S^-1 x in place (rows before ``first`` of x are zero on entry)."""
+    """x = S^-1 x in place (rows before ``first`` of x are zero on entry).
+
+    Each row's sum runs from the farthest entry to the nearest, so that only its last term
+    waits for the row just solved: twice as fast as the other order."""
     n, kd = inverse_diagonal.shape[0], forward.shape[1] - 1
     for i in range(first, n):
         s = x[i]
-        for k in range(1, min(kd, i - first) + 1):
+        for k in range(min(kd, i - first), 0, -1):
             s -= forward[i, k] * x[i - k]
         x[i] = s * inverse_diagonal[i]
     for i in range(n - 1, -1, -1):
         s = x[i]
-        for k in range(1, min(kd, n - 1 - i) + 1):
+        for k in range(min(kd, n - 1 - i), 0, -1):
             s -= backward[i, k] * x[i + k]
         x[i] = s * inverse_diagonal[i]
 
 
+def diagonals(a: sp.spmatrix, kd: int) -> np.ndarray:
+    """The 2 kd + 1 diagonals of a banded matrix, d[k, i] = A[i, i + k - kd] [its unit]."""
+    a = a.tocoo()
+    if len(a.row) and np.abs(a.col - a.row).max() > kd:
+        raise ValueError(f"matrix wider than the band {kd}")
+    d = np.zeros((2 * kd + 1, a.shape[0]))
+    d[a.col - a.row + kd, a.row] = a.data
+    return d
+
+
 @compiled
-def _csr_product(indptr, indices, data, x, out, accumulate):
-    """out (+)= A x for a CSR matrix A."""
-    for i in range(indptr.shape[0] - 1):
-        s = 0.0
-        for p in range(indptr[i], indptr[i + 1]):
-            s += data[p] * x[indices[p]]
-        out[i] = out[i] + s if accumulate else s
+def _band_products(md, cd, x1, x2, out):
+    """out = M x1 + C x2 for banded M and C by diagonals (:func:`diagonals`); x1 and x2 with
+    kd zeros before and after their n entries.  Diagonal by diagonal, so it vectorises."""
+    w, n = md.shape
+    out[:n] = 0.0
+    for k in range(w):
+        for i in range(n):
+            out[i] += md[k, i] * x1[i + k] + cd[k, i] * x2[i + k]
 
 
 @compiled
@@ -210,8 +224,7 @@ def _small_solve(a, b, x):
 
 
 @compiled
-def _time_loop(first, last, h, m_ptr, m_ind, m_val, c_ptr, c_ind, c_val, forward, backward,
-               inverse_diagonal, mv, dv, inv_v, fv, wheel, kh, ch, speed, idx, shape, shape_dx,
+def _time_loop(first, last, h, md, cd, forward, backward, inverse_diagonal, mv, dv, inv_v, fv, wheel, kh, ch, speed, idx, shape, shape_dx,
                ckh, eta, slope, ut, vt, at, uv, vv, av, columns, column_dof, bounds, slot,
                forces):
     """Steps ``first`` .. ``last`` (t = k h) of Newmark's rule with the condensed contact.
@@ -224,7 +237,8 @@ def _time_loop(first, last, h, m_ptr, m_ind, m_val, c_ptr, c_ind, c_val, forward
     a0, a1 = 1.0 / (BETA * h * h), GAMMA / (BETA * h)
     v_u, v_v, v_a = a1, GAMMA / BETA - 1.0, h * (GAMMA / (2.0 * BETA) - 1.0)   # velocity
     a_v, a_a = 1.0 / (BETA * h), 1.0 / (2.0 * BETA) - 1.0                       # acceleration
-    x1, x2, us = np.zeros(n), np.zeros(n), np.zeros(n + 1)
+    kd = (md.shape[0] - 1) // 2
+    x1, x2, us = np.zeros(n + 2 * kd), np.zeros(n + 2 * kd), np.zeros(n + 1)
     y1, y2, rv, uvs = np.zeros(nv), np.zeros(nv), np.zeros(nv), np.zeros(nv)
     c_mat, cx_mat = np.zeros((nw, nw)), np.zeros((nw, nw))
     jac, rhs, step = np.zeros((nw, nw)), np.zeros(nw), np.zeros(nw)
@@ -234,10 +248,9 @@ def _time_loop(first, last, h, m_ptr, m_ind, m_val, c_ptr, c_ind, c_val, forward
     for k in range(first, last + 1):
         # predictors: the step without contact forces
         for i in range(n):
-            x1[i] = a0 * ut[i] + a_v * vt[i] + a_a * at[i]
-            x2[i] = a1 * ut[i] + v_v * vt[i] + v_a * at[i]
-        _csr_product(m_ptr, m_ind, m_val, x1, us, False)
-        _csr_product(c_ptr, c_ind, c_val, x2, us, True)
+            x1[kd + i] = a0 * ut[i] + a_v * vt[i] + a_a * at[i]
+            x2[kd + i] = a1 * ut[i] + v_v * vt[i] + v_a * at[i]
+        _band_products(md, cd, x1, x2, us)
         band_solve(forward, backward, inverse_diagonal, us[:n], 0)
         for i in range(nv):
             y1[i] = a0 * uv[i] + a_v * vv[i] + a_a * av[i]
@@ -348,13 +361,10 @@ def _time_loop(first, last, h, m_ptr, m_ind, m_val, c_ptr, c_ind, c_val, forward
             av[i], uv[i] = a_new, uvs[i]
 
 
-def simulate_plain(p, timing: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(time [s], contact force of every wheel [N], shape (n_wheels, nt)) of tree ``p``, from
-    the static equilibrium, with Newmark's rule and the condensed contact.  ``timing``
-    receives CPU times [s]: of the time steps alone under ``"step_cpu_time"`` (the compiled
-    loop), of the set-up (matrices, factorisation, static state, contact schedule, loading
-    the compiled kernels) under ``"setup_cpu_time"``."""
-    setup0 = clock.process_time()
+def prepare(p) -> tuple[PlainModel, tuple, tuple]:
+    """(model, the time loop's constant arguments, its state arguments) of tree ``p``: the
+    matrices in banded order, their factors, the contact schedule and the static state (the
+    forces of step 0 already in the state's last array, ``forces``)."""
     m = PlainModel(p)
     h, n_steps = p.run.dt, p.n_steps
     a0, a1 = 1 / (BETA * h * h), GAMMA / (BETA * h)
@@ -364,9 +374,7 @@ def simulate_plain(p, timing: dict | None = None) -> tuple[np.ndarray, np.ndarra
     banded = np.full(n + 1, n, dtype=np.int64)   # free numbering -> banded; -1 (held) -> n
     banded[order] = np.arange(n)
     chol = BandedCholesky(s_track[order][:, order])
-    mt, ct = (x[order][:, order].tocsr() for x in (m.mt, m.ct))
-    for x in (mt, ct):
-        x.sort_indices()
+    md, cd = (diagonals(x[order][:, order], chol.bandwidth) for x in (m.mt, m.ct))
     inv_v = la.inv(m.kv + a1 * m.dv + a0 * m.mv)
     idx, shape, shape_dx, ckh, eta, slope = m.schedule(h, n_steps)
     idx = banded[idx]
@@ -379,18 +387,28 @@ def simulate_plain(p, timing: dict | None = None) -> tuple[np.ndarray, np.ndarra
     slot = np.tile(np.arange(nq), (nw, 1))
     forces = np.zeros((n_steps + 1, nw))
     forces[0] = static_forces(m, ut0, uv)
-    args = (mt.indptr, mt.indices, mt.data, ct.indptr, ct.indices, ct.data, chol.forward,
-            chol.backward, chol.inverse_diagonal, m.mv, m.dv, inv_v, m.fv, m.wheel, m.kh,
+    args = (h, md, cd, chol.forward, chol.backward, chol.inverse_diagonal, m.mv, m.dv, inv_v, m.fv, m.wheel, m.kh,
             p.contact.ch, p.run.speed, idx, shape, shape_dx, ckh, eta, slope)
     state = (ut, vt, at, uv, vv, av, columns, column_dof, bounds, slot, forces)
-    _time_loop(1, 0, h, *args, *state)   # no step: loads (or compiles) the kernel
+    return m, args, state
+
+
+def simulate_plain(p, timing: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(time [s], contact force of every wheel [N], shape (n_wheels, nt)) of tree ``p``, from
+    the static equilibrium, with Newmark's rule and the condensed contact.  ``timing``
+    receives CPU times [s]: of the time steps alone under ``"step_cpu_time"`` (the compiled
+    loop), of the set-up (matrices, factorisation, static state, contact schedule, loading
+    the compiled kernels) under ``"setup_cpu_time"``."""
+    setup0 = clock.process_time()
+    _, args, state = prepare(p)
+    _time_loop(1, 0, *args, *state)   # no step: loads (or compiles) the kernel
     loop0 = clock.process_time()
-    _time_loop(1, n_steps, h, *args, *state)
+    _time_loop(1, p.n_steps, *args, *state)
     loop = clock.process_time() - loop0
     if timing is not None:
         timing["step_cpu_time"] = loop
         timing["setup_cpu_time"] = loop0 - setup0
-    return np.arange(n_steps + 1) * h, forces.T
+    return np.arange(p.n_steps + 1) * p.run.dt, state[-1].T
 
 
 def static_state(m: PlainModel):
