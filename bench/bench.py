@@ -3,6 +3,7 @@
     python bench/bench.py run [--scene case1] [--t-end 0.52] [--set key=value ...]
     python bench/bench.py scaling [--sleepers 50 100 200 400] [--t-end 0.1] [--set ...]
     python bench/bench.py compare --a rail.formulation=beam --b rail.formulation=linear [--repeat 3]
+                                  [--plain]   # ... and the plain solver, each against it
     python bench/bench.py profile [--set rail.formulation=linear]
     python bench/bench.py baseline [--repeat 3]    # plain solver, beam and linear side by side
 
@@ -11,8 +12,14 @@ steps, CPU and wall time per simulated second, microseconds of CPU per step, New
 iterations per step, peak RSS and the size of result.h5 (microseconds per step for the whole
 run, set-up included, and for the time steps alone).  Absolute times on a shared
 machine drift: ``compare`` runs two configurations alternately and reports the median
-ratio, the figure that counts.  ``profile`` splits a step by Exudyn's own timers
-(residual evaluations, sparse solves, Python user functions, ...).  The defaults are the
+ratio, the figure that counts.  ``baseline`` runs the plain solver
+(bench/plain_solver.py: Newmark, one banded Cholesky factorisation, the contact condensed to
+an n_wheels x n_wheels problem, its time loop compiled) and the beam and linear formulations
+with Newmark's rule alternately, the order rotated each round, and reports each one's
+time-loop CPU per step and the formulations' ratios to the plain solver's of the same round;
+``compare --plain`` adds the plain solver to every round of a comparison the same way.
+``profile`` splits a step by Exudyn's own timers (residual evaluations, sparse solves,
+Python user functions, ...).  The defaults are the
 case-1 size of the issue: 100 sleepers at 0.545 m, 6 + 6 elements per bay, dt = 1.8e-5 s,
 0.52 s simulated.
 """
@@ -58,10 +65,11 @@ from exutrack.catalog import load
 scene, t_end, sets = sys.argv[2], float(sys.argv[3]), sys.argv[4:]
 p, _ = load(scene, [*sets, f"run.t_end={t_end}"])
 timing = {}
-cpu = time.process_time()
+wall, cpu = time.perf_counter(), time.process_time()
 simulate_plain(p, timing)
-cpu = time.process_time() - cpu
-print(json.dumps(dict(formulation="plain", steps=p.n_steps, cpu=cpu,
+wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+print(json.dumps(dict(formulation="plain", steps=p.n_steps, cpu=cpu, wall=wall,
+                      us_per_step=1e6 * cpu / p.n_steps, setup_cpu=timing["setup_cpu_time"],
                       loop_us_per_step=1e6 * timing["step_cpu_time"] / p.n_steps)))
 """
 
@@ -159,6 +167,9 @@ def main() -> None:
         if name == "compare":
             sp.add_argument("--a", action="append", default=[], metavar="KEY=VALUE")
             sp.add_argument("--b", action="append", default=[], metavar="KEY=VALUE")
+            sp.add_argument("--plain", action="store_true",
+                            help="also run the plain solver each round (Newmark, linear "
+                                 "track) and report A and B against it")
         if name in ("compare", "baseline"):
             sp.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
@@ -179,6 +190,9 @@ def main() -> None:
             for b in args.sleepers[i + 1:]:
                 print(f"cost per time step {b}/{a} sleepers: {per_step[b] / per_step[a]:.2f} "
                       f"(linear growth: {b / a:.2f})")
+    elif args.plain:
+        alternate(args.scene, args.t_end, base, args.repeat,
+                  {f"A {args.a}": [*base, *args.a], f"B {args.b}": [*base, *args.b]})
     else:
         ratios = []
         for k in range(args.repeat):
@@ -195,19 +209,48 @@ def baseline(scene: str, t_end: float, base: list[str], repeat: int) -> None:
     """The plain solver, the beam and the linear formulation alternately, with Newmark's rule
     in all three: time-loop CPU per step and its ratios to the plain solver's, per round."""
     sets = [*base, "solver.integrator=newmark"]
-    ratios = {"beam": [], "linear": []}
-    for k in range(repeat):
-        plain = measure_plain(scene, t_end, [*sets, "rail.formulation=linear"])
-        print(f"round {k + 1}: plain solver {plain['loop_us_per_step']:.0f} us per step "
-              f"(time steps alone)", flush=True)
-        for form in ratios:
-            m = measure(scene, t_end, [*sets, f"rail.formulation={form}"])
-            show(f"  {form} (round {k + 1})", m)
-            ratios[form].append(m["loop_us_per_step"] / plain["loop_us_per_step"])
-    for form, r in ratios.items():
-        print(f"{form} / plain solver, time steps alone: median {statistics.median(r):.2f} "
-              f"(all: {', '.join(f'{x:.2f}' for x in r)})")
+    alternate(scene, t_end, base, repeat,
+              {form: [*sets, f"rail.formulation={form}"] for form in ("beam", "linear")})
 
+
+def alternate(scene: str, t_end: float, base: list[str], repeat: int,
+              runs: dict[str, list[str]]) -> dict[str, list[float]]:
+    """The plain solver (on ``base``, linear track, Newmark) and exutrack on each of ``runs``
+    (label: settings) in turn for ``repeat`` rounds, the order rotated each round so that a
+    change of the machine's load falls on all alike.  Prints each run, then per label the
+    time-loop CPU per step [us] and its ratio to the plain solver's of the same round
+    (median and range); returns the ratios."""
+    plain_sets = [*base, "solver.integrator=newmark", "rail.formulation=linear"]
+    labels = ["plain", *runs]
+    loops = {label: [] for label in labels}
+    ratios = {label: [] for label in runs}
+    for k in range(repeat):
+        shift = k % len(labels)
+        measured = {}
+        for label in labels[shift:] + labels[:shift]:
+            if label == "plain":
+                m = measure_plain(scene, t_end, plain_sets)
+                print(f"  plain solver (round {k + 1}): {m['loop_us_per_step']:.0f} us per step "
+                      f"(time steps alone; {m['us_per_step']:.0f} with its set-up of "
+                      f"{m['setup_cpu']:.1f} s CPU)", flush=True)
+            else:
+                m = measure(scene, t_end, runs[label])
+                show(f"  {label} (round {k + 1})", m)
+            measured[label] = m["loop_us_per_step"]
+            loops[label].append(m["loop_us_per_step"])
+        for label in runs:
+            ratios[label].append(measured[label] / measured["plain"])
+
+    def spread(x: list[float], fmt: str) -> str:
+        return (f"median {statistics.median(x):{fmt}} (range {min(x):{fmt}}-{max(x):{fmt}}; "
+                f"all: {', '.join(f'{v:{fmt}}' for v in x)})")
+    print(f"time-loop CPU per step [us], {repeat} rounds:")
+    for label in labels:
+        print(f"  {label:32s} {spread(loops[label], '.0f')}")
+    print("ratio to the plain solver of the same round:")
+    for label in runs:
+        print(f"  {label:32s} {spread(ratios[label], '.2f')}")
+    return ratios
 
 if __name__ == "__main__":
     main()
