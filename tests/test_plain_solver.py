@@ -5,13 +5,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg as spla
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from exutrack import simulate
 
 from conftest import short_case1
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from bench.plain_solver import simulate_plain  # noqa: E402
+from bench.plain_solver import (BETA, GAMMA, BandedCholesky, PlainModel,  # noqa: E402
+                                simulate_plain)
 
 
 @pytest.fixture(scope="module")
@@ -48,3 +51,30 @@ def test_the_plain_solver_agrees_with_the_beam_rail_to_its_discretisation(corrug
     def rms(f):
         return np.sqrt(((f - f.mean(axis=1, keepdims=True)) ** 2).mean())
     assert rms(force) == pytest.approx(rms(r.contact_force), rel=0.03)
+
+
+def test_the_banded_factor_solves_the_effective_matrix_to_round_off(corrugated):
+    """The reordered effective matrix is banded (half-bandwidth 8 with 6 + 6 elements per
+    bay) and its banded Cholesky solve is a sparse LU's to 1e-12."""
+    p, _ = corrugated
+    m = PlainModel(p)
+    h = p.run.dt
+    s = (m.kt + GAMMA / (BETA * h) * m.ct + m.mt / (BETA * h * h)).tocsr()
+    order = reverse_cuthill_mckee(s, symmetric_mode=True)
+    chol = BandedCholesky(s[order][:, order])
+    assert chol.bandwidth <= 8
+    b = np.random.default_rng(1).standard_normal(s.shape[0])
+    x = np.empty_like(b)
+    x[order] = chol.solve(b[order])
+    expected = spla.splu(s.tocsc()).solve(b)
+    np.testing.assert_allclose(x, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
+def test_the_contact_schedule_is_the_geometry_of_each_step(corrugated):
+    """The schedule computed once for all steps is the per-step geometry, bit for bit."""
+    p, _ = corrugated
+    m = PlainModel(p)
+    rows = m.schedule(p.run.dt, p.n_steps)
+    for k in (0, 1, 357, p.n_steps):
+        for row, value in zip(rows, m.contact_geometry(k * p.run.dt)):
+            np.testing.assert_array_equal(row[k], value)
