@@ -224,9 +224,9 @@ def _small_solve(a, b, x):
 
 
 @compiled
-def _time_loop(first, last, h, md, cd, forward, backward, inverse_diagonal, mv, dv, inv_v, fv, wheel, kh, ch, speed, idx, shape, shape_dx,
-               ckh, eta, slope, ut, vt, at, uv, vv, av, columns, column_dof, bounds, slot,
-               forces):
+def _time_loop(first, last, h, md, cd, forward, backward, inverse_diagonal, mv, dv, inv_v, fv,
+               wheel, kh, ch, speed, idx, shape, shape_dx, ckh, eta, slope, ut, vt, at, uv, vv,
+               av, columns, column_dof, bounds, slot, forces):
     """Steps ``first`` .. ``last`` (t = k h) of Newmark's rule with the condensed contact.
 
     Track state (ut, vt, at) in the banded order with one more entry, always zero, for the
@@ -276,18 +276,18 @@ def _time_loop(first, last, h, md, cd, forward, backward, inverse_diagonal, mv, 
             taken[:] = False
             for q in range(nq):
                 chosen[q] = -1
-                for s in range(nq):
-                    if not taken[s] and column_dof[j, s] == idx[k, j, q]:
-                        chosen[q], taken[s] = s, True
+                for e in range(nq):
+                    if not taken[e] and column_dof[j, e] == idx[k, j, q]:
+                        chosen[q], taken[e] = e, True
                         break
             for q in range(nq):
                 if chosen[q] < 0:
-                    s = 0
-                    while taken[s]:
-                        s += 1
-                    _column(forward, backward, inverse_diagonal, idx[k, j, q], columns[j, s],
-                            bounds[j, s])
-                    column_dof[j, s], chosen[q], taken[s] = idx[k, j, q], s, True
+                    e = 0
+                    while taken[e]:
+                        e += 1
+                    _column(forward, backward, inverse_diagonal, idx[k, j, q], columns[j, e],
+                            bounds[j, e])
+                    column_dof[j, e], chosen[q], taken[e] = idx[k, j, q], e, True
             for q in range(nq):
                 slot[j, q] = chosen[q]
         # the contact terms: d*, rate*, C = G^T H and its convective part Cx
@@ -308,10 +308,10 @@ def _time_loop(first, last, h, md, cd, forward, backward, inverse_diagonal, mv, 
                 for q in range(nq):
                     r = idx[k, j, q]
                     hr = 0.0   # H_i at row r
-                    for l in range(nq):
-                        s = slot[i, l]
-                        if bounds[i, s, 0] <= r < bounds[i, s, 1]:
-                            hr += shape[k, i, l] * columns[i, s, r]
+                    for b in range(nq):
+                        e = slot[i, b]
+                        if bounds[i, e, 0] <= r < bounds[i, e, 1]:
+                            hr += shape[k, i, b] * columns[i, e, r]
                     c += shape[k, j, q] * hr
                     cx += shape_dx[k, j, q] * hr
                 c_mat[j, i], cx_mat[j, i] = c, cx
@@ -343,11 +343,11 @@ def _time_loop(first, last, h, md, cd, forward, backward, inverse_diagonal, mv, 
             forces[k, j] = f[j]
         # u = u* - H F on the rail, u* + S_v^-1 (wheel columns) F on the vehicles
         for i in range(nw):
-            for l in range(nq):
-                s = slot[i, l]
-                g = f[i] * shape[k, i, l]
-                for r in range(bounds[i, s, 0], bounds[i, s, 1]):
-                    us[r] -= g * columns[i, s, r]
+            for b in range(nq):
+                e = slot[i, b]
+                g = f[i] * shape[k, i, b]
+                for r in range(bounds[i, e, 0], bounds[i, e, 1]):
+                    us[r] -= g * columns[i, e, r]
             for r in range(nv):
                 uvs[r] += f[i] * inv_v[r, wheel[i]]
         # Newmark's update of velocities and accelerations
@@ -387,8 +387,9 @@ def prepare(p) -> tuple[PlainModel, tuple, tuple]:
     slot = np.tile(np.arange(nq), (nw, 1))
     forces = np.zeros((n_steps + 1, nw))
     forces[0] = static_forces(m, ut0, uv)
-    args = (h, md, cd, chol.forward, chol.backward, chol.inverse_diagonal, m.mv, m.dv, inv_v, m.fv, m.wheel, m.kh,
-            p.contact.ch, p.run.speed, idx, shape, shape_dx, ckh, eta, slope)
+    args = (h, md, cd, chol.forward, chol.backward, chol.inverse_diagonal, m.mv, m.dv, inv_v,
+            m.fv, m.wheel, m.kh, p.contact.ch, p.run.speed, idx, shape, shape_dx, ckh, eta,
+            slope)
     state = (ut, vt, at, uv, vv, av, columns, column_dof, bounds, slot, forces)
     return m, args, state
 

@@ -13,8 +13,13 @@ from exutrack import simulate
 from conftest import short_case1
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from bench.plain_solver import (BETA, GAMMA, BandedCholesky, PlainModel,  # noqa: E402
-                                simulate_plain)
+from bench.plain_solver import (  # noqa: E402
+    BETA,
+    GAMMA,
+    BandedCholesky,
+    PlainModel,
+    simulate_plain,
+)
 
 
 @pytest.fixture(scope="module")
