@@ -157,7 +157,7 @@ def band_solve(forward, backward, inverse_diagonal, x, first):
 
 
 def diagonals(a: sp.spmatrix, kd: int) -> np.ndarray:
-    """The 2 kd + 1 diagonals of a banded matrix, d[k, i] = A[i, i + k - kd] [its unit]."""
+    """The 2 kd + 1 diagonals of a banded matrix A, d[k, i] = A[i, i + k - kd]."""
     a = a.tocoo()
     if len(a.row) and np.abs(a.col - a.row).max() > kd:
         raise ValueError(f"matrix wider than the band {kd}")
