@@ -14,12 +14,20 @@ solved by Newton's method, with the columns of S^-1 under each wheel kept while 
 their element (cut where they fall below ``COLUMN_FLOOR`` of their largest entry).  Vehicle
 and track meet only at the contact, so S is two blocks.  The contact geometry of every step
 is computed once before the time loop (as :meth:`exutrack.contact.ContactGeometry.plan`
-does), and the time loop is one compiled kernel (:func:`exutrack.kernels.compiled`): per
-step the products of M and C (banded, by diagonals), one banded solve, the condensed
-contact and the Newmark update, without allocations.
+does).  Two time loops share that set-up and give the same forces to round-off:
+
+- ``variant="compiled"`` (the default), one compiled kernel
+  (:func:`exutrack.kernels.compiled`): per step the products of M and C (banded, by
+  diagonals), one banded solve, the condensed contact and the Newmark update, without
+  allocations.  The floor of a step's cost, an oracle; ``plain-compiled`` in bench.py.
+- ``variant="numpy"``, :class:`NumpyLoop`: the same steps as a Python loop calling numpy
+  and scipy (a sparse product, LAPACK's banded Cholesky solve, small dense products and
+  solves, the compiled scalar Hertz law): the plain numpy/scipy solver that issue 16
+  measures against; ``plain`` in bench.py.
 
     from bench.plain_solver import simulate_plain
     time, force = simulate_plain(exutrack.parameters("case1", {"run.t_end": 0.05}))
+    time, force = simulate_plain(p, variant="numpy")
 """
 
 from __future__ import annotations
@@ -30,6 +38,7 @@ import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.linalg.lapack import dgesv, dpbtrs
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from exutrack import timoshenko as tim
@@ -361,6 +370,159 @@ def _time_loop(first, last, h, md, cd, forward, backward, inverse_diagonal, mv, 
             av[i], uv[i] = a_new, uvs[i]
 
 
+def band_matrix(d: np.ndarray) -> sp.csr_matrix:
+    """The banded matrix A of its diagonals d[k, i] = A[i, i + k - kd] (:func:`diagonals`)."""
+    kd = (d.shape[0] - 1) // 2
+    k, i = np.nonzero(d)
+    return sp.csr_matrix((d[k, i], (i, i + k - kd)), shape=(d.shape[1],) * 2)
+
+
+class NumpyLoop:
+    """The time loop of :func:`_time_loop` as Python calling numpy and scipy per step: the
+    baseline of issue 16, where the compiled kernel is the floor.
+
+    Set-up (built from :func:`prepare`'s arguments, outside the timed loop): the track
+    predictor as one sparse matrix, ``M (a0 u + ..) + C (a1 u + ..) = P [u; v; a]``, the
+    vehicles' as one small dense one, the Cholesky factor in LAPACK's upper band layout
+    (``dpbtrs``, the solve of ``cho_solve_banded`` without its checks) and the contact rows
+    of every step as (4 n_wheels) x (2 n_wheels) blocks ``[G | Gx]`` (each wheel's shape
+    functions N and dN/dx in its columns).  Per step: one sparse product and one banded
+    solve of the track, the S^-1 columns under a wheel solved (its four right-hand sides at
+    once) when it enters an element, the contact terms by products of (4 n_wheels) x
+    n_wheels matrices, Newton's method on the n_wheels x n_wheels contact (the scalar Hertz
+    law compiled, the rest numpy, LAPACK's dgesv) and Newmark's
+    update by vector operations in place."""
+
+    def __init__(self, h, md, cd, forward, backward, inverse_diagonal, mv, dv, inv_v, fv,
+                 wheel, kh, ch, speed, idx, shape, shape_dx, ckh, eta, slope):
+        n, kd = inverse_diagonal.shape[0], forward.shape[1] - 1
+        self.h, self.n = h, n
+        a0, a1 = 1.0 / (BETA * h * h), GAMMA / (BETA * h)
+        v_v, v_a = GAMMA / BETA - 1.0, h * (GAMMA / (2.0 * BETA) - 1.0)
+        a_v, a_a = 1.0 / (BETA * h), 1.0 / (2.0 * BETA) - 1.0
+        self.coefficients = a0, a1, v_v, v_a, a_v, a_a
+        upper = np.zeros((kd + 1, n))   # U = L^T: upper[kd - k, j] = L[j, j - k]
+        for k in range(kd + 1):
+            upper[kd - k, k:] = backward[:n - k, k]
+        self.upper = np.asfortranarray(upper)   # as LAPACK takes it (no copy per call)
+        mt, ct = band_matrix(md), band_matrix(cd)
+        held = sp.csr_matrix((n, 1))   # the held coordinates' entry n of the state, zero
+        self.predictor = sp.hstack([x for pair in ((a0 * mt + a1 * ct, held),
+                                                   (a_v * mt + v_v * ct, held),
+                                                   (a_a * mt + v_a * ct, held)) for x in pair],
+                                   format="csr")
+        self.vehicle_predictor = inv_v @ np.hstack([a0 * mv + a1 * dv, a_v * mv + v_v * dv,
+                                                    a_a * mv + v_a * dv])
+        self.vehicle_weight = inv_v @ fv
+        self.wheel, self.kh, self.ch, self.speed = wheel, kh, ch, speed
+        self.wheel_compliance = inv_v[np.ix_(wheel, wheel)]   # C's vehicle part
+        self.wheel_columns = np.ascontiguousarray(inv_v[:, wheel])
+        n_steps, nw, nq = idx.shape
+        self.idx, self.ckh, self.eta, self.slope = idx, ckh, eta, slope
+        self.rows = idx.reshape(n_steps, nw * nq)
+        blocks = np.zeros((n_steps, nw * nq, 2 * nw))   # [G | Gx] of each step
+        for j in range(nw):
+            blocks[:, j * nq:(j + 1) * nq, j] = shape[:, j]
+            blocks[:, j * nq:(j + 1) * nq, nw + j] = shape_dx[:, j]
+        self.blocks = blocks
+        self.entered = np.zeros((n_steps, nw), dtype=bool)   # wheel j on a new element
+        self.entered[1:] = np.any(idx[1:] != idx[:-1], axis=2)
+
+    def run(self, first, last, ut, vt, at, uv, vv, av, forces):
+        """Steps ``first`` .. ``last`` from the state (ut, vt, at, uv, vv, av) as
+        :func:`_time_loop` takes it (and leaves it); forces of step k into ``forces[k]``."""
+        n, h, nw = self.n, self.h, len(self.wheel)
+        nq = self.idx.shape[2]
+        a0, a1, v_v, v_a, a_v, a_a = self.coefficients
+        v_u = a1
+        wheel, kh, ch, speed = self.wheel, self.kh, self.ch, self.speed
+        predictor, upper, blocks, rows_of = self.predictor, self.upper, self.blocks, self.rows
+        track = np.vstack([ut, vt, at])   # rows u, v, a: one vector for the predictor
+        u, v, a = track
+        flat = track.reshape(-1)
+        vehicle = np.vstack([uv, vv, av])
+        uw, vw, aw = vehicle
+        vehicle_flat = vehicle.reshape(-1)
+        us, a_new, tmp = np.zeros(n + 1), np.zeros(n + 1), np.zeros(n + 1)
+        columns = np.zeros((n + 1, nw * nq))   # S^-1 under each wheel; row n (held) zero
+        unit = np.zeros((n, nq), order="F")
+        eye = np.eye(nw)
+        law, tangent = np.zeros(nw), np.zeros(nw)
+        c_vehicle, newton_tolerance = self.wheel_compliance, NEWTON_TOLERANCE
+        wheel_coefficients = np.array([v_v, v_a])
+        entered = self.entered
+        any_entered = entered.any(axis=1)
+        for k in range(first, last + 1):
+            # predictors: the step without contact forces
+            us[:n] = dpbtrs(upper, predictor @ flat, lower=0, overwrite_b=1)[0]
+            uvs = self.vehicle_predictor @ vehicle_flat
+            uvs += self.vehicle_weight
+            # the S^-1 columns under each wheel, solved when it enters an element
+            rows = rows_of[k]
+            if k == first or any_entered[k]:
+                for j in range(nw) if k == first else np.flatnonzero(entered[k]):
+                    dofs = rows[j * nq:(j + 1) * nq]
+                    unit[:] = 0.0
+                    on = dofs < n
+                    unit[dofs[on], np.flatnonzero(on)] = 1.0
+                    columns[:n, j * nq:(j + 1) * nq] = dpbtrs(upper, unit, lower=0)[0]
+                inv_rows = columns[rows]   # S^-1 at the wheels' rail coordinates
+            # the contact terms: d*, rate*, C = G^T S^-1 G and its convective part Cx
+            g = blocks[k]
+            gn = g[:, :nw]
+            ug, ut_g, vt_g, at_g = us[rows], u[rows], v[rows], a[rows]
+            rate_g = v_u * (ug - ut_g) - v_v * vt_g - v_a * at_g
+            w_star, w_x = np.split(ug @ g, 2)
+            iw = uvs[wheel]
+            v_wheel = v_u * (iw - uw[wheel]) - wheel_coefficients @ vehicle[1:, wheel]
+            d_star = w_star + self.eta[k] - iw
+            rate_star = rate_g @ gn - v_wheel + speed * (w_x + self.slope[k])
+            c_both = g.T @ (inv_rows @ gn)
+            c_mat = c_both[:nw] + c_vehicle
+            d_mat = a1 * c_mat + speed * c_both[nw:]
+            # F = Hertz(d* - C F, rate* - (a1 C + V Cx) F), by Newton's method
+            ckh = self.ckh[k]
+            f = np.zeros(nw)
+            for _ in range(NEWTON_STEPS):
+                d0 = (d_star - c_mat @ f).tolist()
+                rate = (rate_star - d_mat @ f).tolist()
+                for j in range(nw):
+                    law[j], _, tangent[j] = hertz_law(d0[j], rate[j], kh[j], ckh[j], ch)
+                jac = tangent[:, None] * c_mat
+                active = law > 0.0
+                jac[active] += ch * d_mat[active]
+                jac += eye
+                step = dgesv(jac, f - law, overwrite_a=1, overwrite_b=1)[2]
+                f -= step
+                if np.abs(step).max() <= newton_tolerance * max(np.abs(f).max(), 1.0):
+                    break
+            np.maximum(f, 0.0, out=f)
+            forces[k] = f
+            # u = u* - H F on the rail, u* + S_v^-1 (wheel columns) F on the vehicles
+            us -= columns @ (gn @ f)
+            uvs += self.wheel_columns @ f
+            # Newmark's update of velocities and accelerations, the track's in place
+            np.subtract(us, u, out=a_new)
+            a_new *= a0
+            np.multiply(v, a_v, out=tmp)
+            a_new -= tmp
+            np.multiply(a, a_a, out=tmp)
+            a_new -= tmp
+            np.multiply(a, 1.0 - GAMMA, out=tmp)
+            np.multiply(a_new, GAMMA, out=a)   # a is free: the new one is in a_new
+            tmp += a
+            tmp *= h
+            v += tmp   # v += h ((1 - gamma) a + gamma a_new)
+            a[:] = a_new
+            u[:] = us
+            av_new = a0 * (uvs - uw) - a_v * vw - a_a * aw
+            vw += h * ((1.0 - GAMMA) * aw + GAMMA * av_new)
+            aw[:] = av_new
+            uw[:] = uvs
+        for x, y in ((ut, u), (vt, v), (at, a), (uv, uw), (vv, vw), (av, aw)):
+            x[:] = y
+
+
 def prepare(p) -> tuple[PlainModel, tuple, tuple]:
     """(model, the time loop's constant arguments, its state arguments) of tree ``p``: the
     matrices in banded order, their factors, the contact schedule and the static state (the
@@ -394,17 +556,33 @@ def prepare(p) -> tuple[PlainModel, tuple, tuple]:
     return m, args, state
 
 
-def simulate_plain(p, timing: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+VARIANTS = ("compiled", "numpy")   #: the time loops of simulate_plain
+
+
+def simulate_plain(p, timing: dict | None = None, variant: str = "compiled",
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """(time [s], contact force of every wheel [N], shape (n_wheels, nt)) of tree ``p``, from
-    the static equilibrium, with Newmark's rule and the condensed contact.  ``timing``
-    receives CPU times [s]: of the time steps alone under ``"step_cpu_time"`` (the compiled
-    loop), of the set-up (matrices, factorisation, static state, contact schedule, loading
-    the compiled kernels) under ``"setup_cpu_time"``."""
+    the static equilibrium, with Newmark's rule and the condensed contact.  ``variant``
+    picks the time loop: ``"compiled"``, the one kernel :func:`_time_loop` (the floor), or
+    ``"numpy"``, :class:`NumpyLoop`, Python calling numpy and scipy per step (the baseline
+    of issue 16); the same set-up and the same forces to round-off.  ``timing`` receives CPU
+    times [s]: of the time steps alone under ``"step_cpu_time"``, of the set-up (matrices,
+    factorisation, static state, contact schedule, loading the compiled kernels, the numpy
+    loop's matrices) under ``"setup_cpu_time"``."""
+    if variant not in VARIANTS:
+        raise ValueError(f"variant {variant!r}: one of {VARIANTS}")
     setup0 = clock.process_time()
     _, args, state = prepare(p)
-    _time_loop(1, 0, *args, *state)   # no step: loads (or compiles) the kernel
-    loop0 = clock.process_time()
-    _time_loop(1, p.n_steps, *args, *state)
+    if variant == "compiled":
+        _time_loop(1, 0, *args, *state)   # no step: loads (or compiles) the kernel
+        loop0 = clock.process_time()
+        _time_loop(1, p.n_steps, *args, *state)
+    else:
+        loop = NumpyLoop(*args)
+        ut, vt, at, uv, vv, av, *_, forces = state
+        hertz_law(1.0, 0.0, 1.0, 0.0, 0.0)   # loads (or compiles) the Hertz law
+        loop0 = clock.process_time()
+        loop.run(1, p.n_steps, ut, vt, at, uv, vv, av, forces)
     loop = clock.process_time() - loop0
     if timing is not None:
         timing["step_cpu_time"] = loop

@@ -21,6 +21,13 @@ from bench.plain_solver import (  # noqa: E402
     simulate_plain,
 )
 
+# The numpy loop (the baseline) and the compiled one (the floor) are the same arithmetic in
+# other orders: their round-off differences grow through the lightly damped track, by about
+# 1e-11 of the largest force per 100 steps on the corrugated run below (a relative 1e-15
+# change of the initial state alone reaches 4e-11 after 1111 steps).  On 444 steps they
+# agree within 1e-10; the bound is 1e-9.
+AGREEMENT = 1e-9
+
 
 @pytest.fixture(scope="module")
 def corrugated():
@@ -83,3 +90,23 @@ def test_the_contact_schedule_is_the_geometry_of_each_step(corrugated):
     for k in (0, 1, 357, p.n_steps):
         for row, value in zip(rows, m.contact_geometry(k * p.run.dt)):
             np.testing.assert_array_equal(row[k], value)
+
+
+def test_the_numpy_loop_is_the_compiled_loop_to_round_off():
+    """The issue's baseline (a Python time loop calling numpy and scipy) and the compiled
+    kernel: the same forces to 1e-9 of the largest, on 0.008 s of corrugation (444 steps,
+    each wheel onto about eight new elements, so the S^-1 columns are renewed), and both
+    time their loop alone."""
+    p = short_case1(t_end=0.008,
+                    **{"rail.formulation": "linear", "solver.integrator": "newmark",
+                       "irregularity.kind": "corrugation"})
+    timing = {}
+    t, compiled = simulate_plain(p)
+    t_numpy, loop = simulate_plain(p, timing, variant="numpy")
+    np.testing.assert_array_equal(t, t_numpy)
+    scale = np.abs(compiled).max()
+    np.testing.assert_allclose(loop, compiled, rtol=0, atol=AGREEMENT * scale)
+    assert np.ptp(compiled[0]) > 0.1 * scale   # the corrugation drives the contact
+    assert timing["step_cpu_time"] > 0 and timing["setup_cpu_time"] > 0
+    with pytest.raises(ValueError, match="variant"):
+        simulate_plain(p, variant="fortran")
