@@ -3,9 +3,9 @@
     python bench/bench.py run [--scene case1] [--t-end 0.52] [--set key=value ...]
     python bench/bench.py scaling [--sleepers 50 100 200 400] [--t-end 0.1] [--set ...]
     python bench/bench.py compare --a rail.formulation=beam --b rail.formulation=linear [--repeat 3]
-                                  [--plain]   # ... and the plain solver, each against it
+                                  [--plain]   # ... and the plain solvers, each against them
     python bench/bench.py profile [--set rail.formulation=linear]
-    python bench/bench.py baseline [--repeat 3]    # plain solver, beam and linear side by side
+    python bench/bench.py baseline [--repeat 3]    # plain solvers, beam and linear side by side
 
 Every measurement runs in its own process (so its peak RSS is its own) and prints DOF,
 steps, CPU and wall time per simulated second, microseconds of CPU per step, Newton
@@ -14,10 +14,12 @@ run, set-up included, and for the time steps alone).  Absolute times on a shared
 machine drift: ``compare`` runs two configurations alternately and reports the median
 ratio, the figure that counts.  ``baseline`` runs the plain solver
 (bench/plain_solver.py: Newmark, one banded Cholesky factorisation, the contact condensed to
-an n_wheels x n_wheels problem, its time loop compiled) and the beam and linear formulations
-with Newmark's rule alternately, the order rotated each round, and reports each one's
-time-loop CPU per step and the formulations' ratios to the plain solver's of the same round;
-``compare --plain`` adds the plain solver to every round of a comparison the same way.
+an n_wheels x n_wheels problem) in both its variants, ``plain`` (the issue's baseline: its
+time loop Python calling numpy and scipy per step) and ``plain-compiled`` (the same steps as
+one compiled kernel: the floor), and the beam and linear formulations with Newmark's rule,
+alternately, the order rotated each round, and reports each one's time-loop CPU per step
+and the formulations' ratios to both plain solvers' of the same round; ``compare --plain``
+adds the two plain solvers to every round of a comparison the same way.
 ``profile`` splits a step by Exudyn's own timers (residual evaluations, sparse solves,
 Python user functions, ...).  The defaults are the
 case-1 size of the issue: 100 sleepers at 0.545 m, 6 + 6 elements per bay, dt = 1.8e-5 s,
@@ -28,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -62,13 +65,13 @@ import json, sys, time
 sys.path.insert(0, sys.argv[1])
 from bench.plain_solver import simulate_plain
 from exutrack.catalog import load
-scene, t_end, sets = sys.argv[2], float(sys.argv[3]), sys.argv[4:]
+variant, scene, t_end, sets = sys.argv[2], sys.argv[3], float(sys.argv[4]), sys.argv[5:]
 p, _ = load(scene, [*sets, f"run.t_end={t_end}"])
 timing = {}
 wall, cpu = time.perf_counter(), time.process_time()
-simulate_plain(p, timing)
+simulate_plain(p, timing, variant=variant)
 wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-print(json.dumps(dict(formulation="plain", steps=p.n_steps, cpu=cpu, wall=wall,
+print(json.dumps(dict(formulation="plain", variant=variant, steps=p.n_steps, cpu=cpu, wall=wall,
                       us_per_step=1e6 * cpu / p.n_steps, setup_cpu=timing["setup_cpu_time"],
                       loop_us_per_step=1e6 * timing["step_cpu_time"] / p.n_steps)))
 """
@@ -129,12 +132,19 @@ def measure(scene: str, t_end: float, sets: list[str]) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def measure_plain(scene: str, t_end: float, sets: list[str]) -> dict:
-    """The plain solver (bench/plain_solver.py) in a child process: its time-loop CPU."""
+#: bench.py's names of the plain solver's variants (bench/plain_solver.py's ``variant``)
+PLAIN_VARIANTS = {"plain": "numpy", "plain-compiled": "compiled"}
+
+
+def measure_plain(scene: str, t_end: float, sets: list[str], variant: str = "numpy") -> dict:
+    """The plain solver (bench/plain_solver.py) in a child process, its time loop
+    ``variant`` ("numpy", the issue's baseline, or "compiled", the floor): its time-loop
+    CPU."""
     from pathlib import Path
 
     root = str(Path(__file__).resolve().parents[1])
-    out = subprocess.run([sys.executable, "-c", _PLAIN, root, scene, str(t_end), *sets],
+    out = subprocess.run([sys.executable, "-c", _PLAIN, root, variant, scene, str(t_end),
+                          *sets],
                          capture_output=True, text=True, cwd=tempfile.gettempdir())
     if out.returncode:
         raise RuntimeError(out.stderr.strip().splitlines()[-1] if out.stderr else "failed")
@@ -169,7 +179,8 @@ def main() -> None:
             sp.add_argument("--b", action="append", default=[], metavar="KEY=VALUE")
             sp.add_argument("--plain", action="store_true",
                             help="also run the plain solver each round (Newmark, linear "
-                                 "track) and report A and B against it")
+                                 "track), its numpy/scipy baseline and its compiled floor, "
+                                 "and report A and B against both")
         if name in ("compare", "baseline"):
             sp.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
@@ -206,31 +217,34 @@ def main() -> None:
 
 
 def baseline(scene: str, t_end: float, base: list[str], repeat: int) -> None:
-    """The plain solver, the beam and the linear formulation alternately, with Newmark's rule
-    in all three: time-loop CPU per step and its ratios to the plain solver's, per round."""
+    """The plain solvers, the beam and the linear formulation alternately, with Newmark's
+    rule in all: time-loop CPU per step and its ratios to the plain solvers', per round."""
     sets = [*base, "solver.integrator=newmark"]
     alternate(scene, t_end, base, repeat,
               {form: [*sets, f"rail.formulation={form}"] for form in ("beam", "linear")})
 
 
 def alternate(scene: str, t_end: float, base: list[str], repeat: int,
-              runs: dict[str, list[str]]) -> dict[str, list[float]]:
-    """The plain solver (on ``base``, linear track, Newmark) and exutrack on each of ``runs``
-    (label: settings) in turn for ``repeat`` rounds, the order rotated each round so that a
-    change of the machine's load falls on all alike.  Prints each run, then per label the
-    time-loop CPU per step [us] and its ratio to the plain solver's of the same round
-    (median and range); returns the ratios."""
+              runs: dict[str, list[str]]) -> dict[str, dict[str, list[float]]]:
+    """The plain solver's two variants (on ``base``, linear track, Newmark; "plain" the
+    numpy/scipy baseline, "plain-compiled" the compiled floor) and exutrack on each of
+    ``runs`` (label: settings) in turn for ``repeat`` rounds, the order rotated each round
+    so that a change of the machine's load falls on all alike.  Prints each run, then per
+    label the time-loop CPU per step [us] and its ratios to each plain variant's of the same
+    round (median and range) and the load averages; returns the ratios, reference (plain
+    variant) -> label -> one per round."""
     plain_sets = [*base, "solver.integrator=newmark", "rail.formulation=linear"]
-    labels = ["plain", *runs]
+    labels = [*PLAIN_VARIANTS, *runs]
     loops = {label: [] for label in labels}
-    ratios = {label: [] for label in runs}
+    ratios = {ref: {label: [] for label in labels if label != ref} for ref in PLAIN_VARIANTS}
+    loads = [os.getloadavg()]
     for k in range(repeat):
         shift = k % len(labels)
         measured = {}
         for label in labels[shift:] + labels[:shift]:
-            if label == "plain":
-                m = measure_plain(scene, t_end, plain_sets)
-                print(f"  plain solver (round {k + 1}): {m['loop_us_per_step']:.0f} us per step "
+            if label in PLAIN_VARIANTS:
+                m = measure_plain(scene, t_end, plain_sets, PLAIN_VARIANTS[label])
+                print(f"  {label} (round {k + 1}): {m['loop_us_per_step']:.0f} us per step "
                       f"(time steps alone; {m['us_per_step']:.0f} with its set-up of "
                       f"{m['setup_cpu']:.1f} s CPU)", flush=True)
             else:
@@ -238,8 +252,10 @@ def alternate(scene: str, t_end: float, base: list[str], repeat: int,
                 show(f"  {label} (round {k + 1})", m)
             measured[label] = m["loop_us_per_step"]
             loops[label].append(m["loop_us_per_step"])
-        for label in runs:
-            ratios[label].append(measured[label] / measured["plain"])
+        for ref, of_ref in ratios.items():
+            for label in of_ref:
+                of_ref[label].append(measured[label] / measured[ref])
+        loads.append(os.getloadavg())
 
     def spread(x: list[float], fmt: str) -> str:
         return (f"median {statistics.median(x):{fmt}} (range {min(x):{fmt}}-{max(x):{fmt}}; "
@@ -247,9 +263,12 @@ def alternate(scene: str, t_end: float, base: list[str], repeat: int,
     print(f"time-loop CPU per step [us], {repeat} rounds:")
     for label in labels:
         print(f"  {label:32s} {spread(loops[label], '.0f')}")
-    print("ratio to the plain solver of the same round:")
-    for label in runs:
-        print(f"  {label:32s} {spread(ratios[label], '.2f')}")
+    for ref, of_ref in ratios.items():
+        print(f"ratio to {ref} ({PLAIN_VARIANTS[ref]} time loop) of the same round:")
+        for label, x in of_ref.items():
+            print(f"  {label:32s} {spread(x, '.2f')}")
+    print("load average (1, 5, 15 min) at the start and after each round: "
+          + "; ".join(" ".join(f"{v:.2f}" for v in load) for load in loads))
     return ratios
 
 if __name__ == "__main__":
