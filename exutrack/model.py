@@ -23,6 +23,7 @@ from .irregularity import rail_profile
 from .layout import TrackLayout, build_layout
 from .mesh import RailMesh
 from .params import Params
+from .params.window import run_length
 from .rail import RailItems
 from .vehicle import Vehicle, VehicleItems, add_vehicle
 from .wheel_defects import wheel_profiles
@@ -125,7 +126,7 @@ def excitation(p: Params) -> Excitation:
         wheels += wheel_profiles(p.wheel_defect, v.wheel_radius, n_wheels)[first:first + v.n_wheels]
         first += v.n_wheels
     radius = min(v.wheel_radius for v in p.vehicles)   # bridges an insulated joint
-    return Excitation(rail=rail_profile(irr, p.track_length, radius), wheels=tuple(wheels),
+    return Excitation(rail=rail_profile(irr, run_length(p), radius), wheels=tuple(wheels),
                       ramp_length=p.irregularity.ramp_length)
 
 

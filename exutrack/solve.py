@@ -20,6 +20,7 @@ from .params import Params, shortest_wavelength, to_toml
 from .result import Result
 from .support_forces import SupportForces
 from .version import provenance
+from .window import Window
 
 
 def solver_settings(p: Params, n_steps: int) -> exu.SimulationSettings:
@@ -392,6 +393,7 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
     sd, initial = model.mbs.systemData, exu.ConfigurationType.Initial
     sd.SetODE2Coordinates(sd.GetODE2Coordinates(initial))
     sd.SetODE2Coordinates_t(sd.GetODE2Coordinates_t(initial))
+    window = Window(model) if p.run.window else None   # the track moving with the train
     model.contact.geometry.plan(p.run.dt, n_steps)
     condensed = p.solver.contact_condensation
     model.mbs.SetSystemJacobianUserFunction(
@@ -406,7 +408,7 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
                    p.solver.max_contact_force, progress, guards)
     rec.record(0.0)
     rec.snapshot(0.0)
-    model.mbs.SetPostStepUserFunction(rec)
+    model.mbs.SetPostStepUserFunction(rec if window is None else window.post_step(rec))
     error = None
     with stop_on_signals(rec):   # a signal while the result is written waits for the file
         solver = exu.MainSolverImplicitSecondOrder()
@@ -423,7 +425,8 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
             model.contact.solver = None
             model.contact.condensation = None
         stopped_by_signal = rec.stop_requested
-        result = _finish(model, rec, solver, error, loop_cpu, wall0, cpu0, out, scene)
+        result = _finish(model, rec, solver, error, loop_cpu, wall0, cpu0, out, scene,
+                         window.attrs() if window is not None else None)
     if stopped_by_signal or rec.stop_requested:
         message = result.attrs["failure"] or (
             "interrupted while writing the result; result.h5 holds the complete run")
@@ -435,7 +438,8 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
 
 
 def _finish(model: Model, rec: Recorder, solver, error: str | None, loop_cpu: float,
-            wall0: float, cpu0: float, out: str | Path | None, scene: str = "") -> Result:
+            wall0: float, cpu0: float, out: str | Path | None, scene: str = "",
+            extra: dict | None = None) -> Result:
     """The Result of a finished or stopped run, its attributes and guards; saved to ``out``."""
     p, n_steps = model.params, model.params.n_steps
     if rec.drop_non_finite() and error is None and rec.failure is None:
@@ -454,7 +458,7 @@ def _finish(model: Model, rec: Recorder, solver, error: str | None, loop_cpu: fl
                  seed=p.irregularity.seed,
                  kh=float(model.kh[0]), n_vehicles=len(p.vehicles),
                  newton_iterations=int(solver.it.newtonStepsCount), warnings="",
-                 **({"scene": scene} if scene else {}),
+                 **({"scene": scene} if scene else {}), **(extra or {}),
                  **provenance())
     if not complete:
         attrs["failure"] = failure_message(model, rec, error, t_reached)

@@ -30,6 +30,9 @@ class RunParams(Section):
     track_self_weight: bool = param(False, "", "apply the weight of rail, sleepers and ballast "
                                     "(the authors' code does not)")
     allow_coarse_dt: bool = param(False, "", "accept fewer than 5 steps per shortest wavelength")
+    window: bool = param(False, "", "moving window: the modelled track moves with the train "
+                         "(shifted back one bay each time the train has advanced one), so that "
+                         "a run of run.t_end costs per metre travelled, not per metre of track")
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ import numpy as np
 from .fields import ParameterError, ParameterWarning, Section, unknown
 from .library import VEHICLES
 from .library import vehicle as named_vehicle
+from .window import check_window, run_length
 from .sections import (
     BallastParams,
     ContactParams,
@@ -202,7 +203,9 @@ def check_combinations(p: Params) -> None:
                              f">= {math.ceil((first.length + start + end) / spacing) + 1} "
                              f"for a vehicle of {first.length:g} m with margins "
                              f"{start:g} + {end:g} m", "The vehicle does not fit on the track")
-    if p.run.t_end is not None:
+    if p.run.window:
+        check_window(p)
+    elif p.run.t_end is not None:
         x_front_end = p.wheel_start_positions[0] + p.run.speed * p.run.t_end
         if x_front_end > p.track_length:
             t_max = (p.track_length - p.wheel_start_positions[0]) / p.run.speed
@@ -333,7 +336,7 @@ def defect_radius(p: Params, d) -> float:
 
 def check_defects(p: Params) -> None:
     """Local defects inside the rail; an insulated joint's gap narrower than the wheel."""
-    length = p.track_length
+    length = run_length(p)
     for d in p.irregularity.defects:
         start, end = d.extent
         if start < 0.0 or end > length:

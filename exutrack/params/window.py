@@ -1,0 +1,68 @@
+"""The moving window (``run.window``): what it supports and how long the travelled track is.
+
+With ``run.window = true`` the modelled track (``track.n_sleepers``) is a window that moves
+with the train: each time the train has advanced one bay the track's state is shifted back
+one bay and an undisturbed bay enters at the front (:mod:`exutrack.window`).  The run lasts
+``run.t_end``; the irregularity is read at the travelled (global) distance.  Pure checks on
+the parameter tree, no Exudyn.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .fields import ParameterError
+
+#: Rail formulations whose state is a plain nodal vector that a bay shift can move.
+WINDOW_FORMULATIONS = ("linear", "beam")
+
+
+def run_length(p) -> float:
+    """Length of track the run covers [m]: the modelled track, or with the window the track
+    a full-length model of the same run would need (whole bays)."""
+    if not p.run.window:
+        return p.track_length
+    spacing = p.track.sleeper_spacing
+    return p.track_length + math.ceil(p.run.speed * p.t_end / spacing - 1e-9) * spacing
+
+
+def full_length_sleepers(p) -> int:
+    """``track.n_sleepers`` of the full-length model of a window run (same irregularity)."""
+    spacing = p.track.sleeper_spacing
+    return p.track.n_sleepers + round((run_length(p) - p.track_length) / spacing)
+
+
+def check_window(p) -> None:
+    """What the window does not carry yet is refused, naming the key; the window must hold
+    the train, its margins and the bay it advances before each shift."""
+    def refuse(key, value, allowed, why):
+        raise ParameterError(key, value, allowed, f"{why} (run.window = true)")
+    if p.run.t_end is None:
+        refuse("run.t_end", None, "a duration in s", "The window needs the run's duration")
+    if p.rail.formulation not in WINDOW_FORMULATIONS:
+        refuse("rail.formulation", p.rail.formulation, " or ".join(map(repr, WINDOW_FORMULATIONS)),
+               "The modal rail's coordinates cannot be shifted by a bay")
+    if p.track.zones:
+        refuse("track.zones", f"{len(p.track.zones)} zone(s)", "none",
+               "The window does not carry varying track properties yet")
+    if p.track.joints:
+        refuse("track.joints", f"{len(p.track.joints)} joint(s)", "none",
+               "The window does not carry rail joints yet")
+    if p.run.track_self_weight:
+        refuse("run.track_self_weight", True, "false",
+               "The bay entering the window is at rest without self-weight")
+    if p.output.sleeper_forces:
+        refuse("output.sleeper_forces", True, "false",
+               "Per-sleeper series of a moving window are not recorded")
+    if p.solver.integrator != "newmark" and p.solver.spectral_radius <= 0.0:
+        refuse("solver.spectral_radius", p.solver.spectral_radius, "> 0",
+               "At 0 the algorithmic accelerations cannot be carried across a shift")
+    spacing = p.track.sleeper_spacing
+    start, end = p.margins
+    need = start + p.wheel_offsets[-1] + spacing + end
+    if p.track_length < need - 1e-9:
+        refuse("track.n_sleepers", p.track.n_sleepers,
+               f">= {math.ceil(need / spacing - 1e-9) + 1 - (p.n_sleepers - p.track.n_sleepers)}"
+               f" (the window must hold the margins {start:g} + {end:g} m, the train's "
+               f"{p.wheel_offsets[-1]:g} m and the bay of {spacing:g} m it advances between "
+               "shifts)", "Lengthen the window")
