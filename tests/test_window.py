@@ -1,0 +1,164 @@
+"""The moving window (``run.window``): the shift carries the integrator's state, the window
+reproduces a full-length track, converges with its length, and refuses what it cannot carry.
+
+Tolerances.  The window differs from a full-length track only by its ends: the rear end cuts
+the deflected track behind the train once it moves, the front end brings in a bay at rest.
+Away from those ends the difference in contact force is the issue's 0.5 % (of the mean
+force).  It is compared band-limited below 2 kHz: the unfiltered force carries a step-rate
+jitter where a wheel crosses the edge of a pad zone (the element length changes there, and
+the contact damping sees the jump of the convective rate), whose single samples change by
+up to 2 % for differences of 1e-4 in the track state; the 2 kHz band holds everything the
+case-3 checks use.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import exudyn as exu
+import numpy as np
+import pytest
+from exudyn.itemInterface import (
+    MarkerNodeCoordinate,
+    Node1D,
+    NodePointGround,
+    ObjectConnectorCoordinateSpringDamper,
+    ObjectMass1D,
+)
+
+from exutrack import simulate
+from exutrack.params import ParameterError, ParameterWarning
+from exutrack.params.window import full_length_sleepers
+from exutrack.postprocess.filters import lowpass
+from exutrack.scenes import case3
+
+FORCE_TOL = 5e-3      #: the issue's 0.5 % of the mean contact force, band-limited
+BAND = 2000.0         #: [Hz] upper end of the compared band
+SETTLE = 0.04         #: [s] left out at each end of the compared record (the filter's edges)
+
+
+def _params(**changes):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ParameterWarning)
+        return case3.params().replace(**{"rail.formulation": "linear", "run.start_margin": 8.0,
+                                         **changes})
+
+
+# -- the shift on a tiny periodic system ------------------------------------------------------
+def _oscillators(shift_at: int | None, perm: np.ndarray, newmark: bool) -> np.ndarray:
+    """Six uncoupled oscillators; at step ``shift_at`` the state is permuted by ``perm`` with
+    the compensation of :meth:`exutrack.window.Window.shift`.  Returns q after every step."""
+    from exutrack.window import Window
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()),
+                                                coordinate=0))
+    for i in range(len(perm)):
+        n = mbs.AddNode(Node1D(referenceCoordinates=[0.0], initialCoordinates=[0.01 * np.sin(i)],
+                               initialVelocities=[0.3 * np.cos(2 * i)]))
+        mbs.AddObject(ObjectMass1D(nodeNumber=n, mass=1.0))
+        m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n, coordinate=0))
+        mbs.AddObject(ObjectConnectorCoordinateSpringDamper(markerNumbers=[ground, m],
+                                                            stiffness=1e3, damping=1.0))
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    ss.solution.file.write = False
+    ti = ss.timeIntegration
+    ti.numberOfSteps, ti.endTime, ti.verboseMode = 200, 0.2, 0
+    ti.generalizedAlpha.spectralRadius = 0.6
+    ti.generalizedAlpha.useNewmark = newmark
+    solver = exu.MainSolverImplicitSecondOrder()
+    window = Window.__new__(Window)   # the shift alone, on a permutation of all coordinates
+    window.dst, window.src = np.arange(len(perm)), perm.copy()
+    window.incoming = np.zeros(len(perm), bool)
+    window.held = np.array([], np.int64)
+    window.newmark = newmark
+    window.model = type("M", (), {"mbs": mbs})()
+    window.geometry = type("G", (), {"shifts": 0})()
+    history = []
+
+    def post(mbs, t):
+        history.append(mbs.systemData.GetODE2Coordinates())
+        if shift_at is not None and len(history) == shift_at + 1:
+            window.shift(solver)
+        return True
+    mbs.SetPostStepUserFunction(post)
+    solver.SolveSystem(mbs, ss)
+    return np.array(history)
+
+
+@pytest.mark.parametrize("newmark", [False, True])
+def test_shift_carries_the_integrator_state(newmark):
+    """A shift by zero changes nothing, bit for bit; a shift of a periodic system continues
+    as the shifted run, to round-off (the algorithmic accelerations carried)."""
+    n, at = 6, 100
+    reference = _oscillators(None, np.arange(n), newmark)
+    assert np.array_equal(_oscillators(at, np.arange(n), newmark), reference)
+    perm = np.roll(np.arange(n), -1)
+    shifted = _oscillators(at, perm, newmark)
+    error = np.abs(shifted[at + 1:] - reference[at + 1:][:, perm]).max()
+    assert error <= 1e-13 * np.abs(reference).max(), error
+
+
+# -- the window against a full-length track ----------------------------------------------------
+def _window_and_full(n_sleepers: int, t_end: float):
+    pw = _params(**{"run.window": True, "track.n_sleepers": n_sleepers, "run.t_end": t_end})
+    pf = _params(**{"track.n_sleepers": full_length_sleepers(pw), "run.t_end": t_end})
+    return simulate(pw), simulate(pf)
+
+
+def _force_error(rw, rf) -> np.ndarray:
+    """Largest band-limited contact-force difference per wheel, relative to its mean force."""
+    fw, ff = lowpass(rw.contact_force, rw.dt, BAND), lowpass(rf.contact_force, rf.dt, BAND)
+    n = int(SETTLE / rw.dt)
+    return (np.abs(fw - ff)[:, n:-n].max(axis=1) / np.abs(rf.contact_force).mean(axis=1))
+
+
+def test_window_matches_full_length_track():
+    """Case 3 (linear rail) over 5 m in a 38 m window: 7 shifts; wheels at the same global x,
+    the same irregularity, contact forces within 0.5 %."""
+    rw, rf = _window_and_full(60, 0.2)
+    assert rw.attrs["window"] and rw.attrs["window_shifts"] == 7
+    np.testing.assert_allclose(rw.wheel_x, rf.wheel_x, atol=1e-9)
+    np.testing.assert_allclose(rw.wheel_irregularity, rf.wheel_irregularity, atol=1e-12)
+    error = _force_error(rw, rf)
+    assert error.max() <= FORCE_TOL, f"window vs full track, per wheel: {error}"
+    assert rw.attrs["n_dof"] < rf.attrs["n_dof"]
+
+
+@pytest.mark.validation
+def test_window_length_convergence():
+    """The difference to the full-length track falls as the window's front margin grows."""
+    errors = []
+    for n in (50, 60, 80):
+        errors.append(_force_error(*_window_and_full(n, 0.2)).max())
+    assert errors[-1] <= FORCE_TOL, errors
+    assert errors[-1] <= errors[0], f"no convergence with the window length: {errors}"
+
+
+@pytest.mark.validation
+def test_window_beam_rail():
+    """The default beam rail in the window, against its full-length track."""
+    pw = _params(**{"rail.formulation": "beam", "run.window": True, "track.n_sleepers": 60,
+                    "run.t_end": 0.12})
+    pf = pw.replace(**{"run.window": False, "track.n_sleepers": full_length_sleepers(pw)})
+    error = _force_error(simulate(pw), simulate(pf))
+    assert error.max() <= FORCE_TOL, error
+
+
+# -- what the window refuses ---------------------------------------------------------------
+@pytest.mark.parametrize("changes, key", [
+    ({"run.t_end": None}, "run.t_end"),
+    ({"rail.formulation": "modal"}, "rail.formulation"),
+    ({"track.n_sleepers": 45}, "track.n_sleepers"),
+    ({"run.track_self_weight": True}, "run.track_self_weight"),
+    ({"output.sleeper_forces": True}, "output.sleeper_forces"),
+    ({"solver.spectral_radius": 0.0}, "solver.spectral_radius"),
+])
+def test_window_refuses_what_it_cannot_carry(changes, key):
+    base = {"run.window": True, "track.n_sleepers": 60, "run.t_end": 0.1}
+    with pytest.raises(ParameterError) as info:
+        _params(**{**base, **changes})
+    assert info.value.key == key
+    assert "run.window" in str(info.value)
