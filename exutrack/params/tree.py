@@ -13,7 +13,6 @@ import numpy as np
 from .fields import ParameterError, ParameterWarning, Section, unknown
 from .library import VEHICLES
 from .library import vehicle as named_vehicle
-from .window import check_window, run_length
 from .sections import (
     BallastParams,
     ContactParams,
@@ -31,6 +30,7 @@ from .sections import (
     VehicleParams,
     WheelDefectParams,
 )
+from .window import check_window, run_length
 
 SECTIONS: dict[str, type[Section]] = {
     cls.section: cls for cls in (RunParams, VehicleParams, TrackParams, RailParams, PadParams,
