@@ -249,7 +249,6 @@ class Result:
         """
         import h5py
 
-        attrs, booleans = encode_attributes(self.attrs)
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp")
@@ -258,15 +257,8 @@ class Result:
                 value = getattr(self, d.field)
                 if value is None:
                     continue
-                ds = f.create_dataset(key, data=np.asarray(value))
-                ds.attrs["units"] = d.units
-                ds.attrs["description"] = d.description
-                ds.attrs["dimensions"] = d.dimensions
-            for key, value in attrs.items():
-                f.attrs[key] = value
-            f.attrs["sign_convention"] = SIGN_CONVENTION
-            f.attrs["layout_version"] = LAYOUT_VERSION
-            f.attrs[BOOLEAN_ATTRIBUTES] = ", ".join(booleans)
+                write_dataset(f, key, np.asarray(value))
+            write_attributes(f, self.attrs)
         os.replace(tmp, path)
         return path
 
@@ -280,6 +272,30 @@ class Result:
                     if key in f and not d.derived}
             attrs = decode_attributes(f.attrs)
         return cls(**data, attrs=attrs)
+
+
+def write_dataset(f, key: str, data: np.ndarray | None = None, shape: tuple | None = None):
+    """Create dataset ``key`` of :data:`DATASETS` in the open h5py file ``f``, with its
+    ``units``, ``description`` and ``dimensions``: from ``data``, or empty float64 of
+    ``shape`` (contiguous, to be filled by :mod:`exutrack.stream`)."""
+    d = DATASETS[key]
+    ds = (f.create_dataset(key, data=data) if data is not None else
+          f.create_dataset(key, shape=shape, dtype="<f8"))
+    ds.attrs["units"] = d.units
+    ds.attrs["description"] = d.description
+    ds.attrs["dimensions"] = d.dimensions
+    return ds
+
+
+def write_attributes(f, attrs: Mapping[str, Any]) -> None:
+    """The run's attributes, the sign convention, the layout version and the names of the
+    booleans as root attributes of the open h5py file ``f``."""
+    encoded, booleans = encode_attributes(attrs)
+    for key, value in encoded.items():
+        f.attrs[key] = value
+    f.attrs["sign_convention"] = SIGN_CONVENTION
+    f.attrs["layout_version"] = LAYOUT_VERSION
+    f.attrs[BOOLEAN_ATTRIBUTES] = ", ".join(booleans)
 
 
 def attribute_value(name: str, value: Any) -> tuple[Any, bool]:

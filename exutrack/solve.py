@@ -18,6 +18,7 @@ from .kernels import announce_compilation, compiled
 from .model import Model, build_model
 from .params import Params, shortest_wavelength, to_toml
 from .result import Result
+from . import stream as streams
 from .support_forces import SupportForces
 from .version import provenance
 from .window import Window
@@ -133,7 +134,8 @@ class Recorder:
     uniformly sampled series."""
 
     def __init__(self, model: Model, n_steps: int, every: int, snapshots: int,
-                 max_force: float, progress=None, guards: Guards | None = None):
+                 max_force: float, progress=None, guards: Guards | None = None,
+                 stream: str | Path | None = None):
         p, m, c = model.params, model.mesh, model.coords
         self.model, self.every, self.max_force, self.progress = model, every, max_force, progress
         self.dt, self.n_steps = p.run.dt, n_steps
@@ -168,7 +170,13 @@ class Recorder:
         self.supports = SupportForces(model) if p.output.sleeper_forces else None
         if self.supports is not None:   # filled after the compiled gather, see record()
             self.sizes.update(seat=self.supports.n_sleepers, ballast=self.supports.n_sleepers)
-        self.data = np.zeros((n_steps // every + 1, sum(self.sizes.values())))  # row per sample
+        #: with ``stream`` (a result.h5 path) the samples go to the file in chunks of
+        #: CHUNK_ROWS (exutrack.stream), the buffer holds at most one chunk
+        self.stream = (streams.Stream(stream, self.sizes, n_steps // every + 1, every * self.dt)
+                       if stream is not None else None)
+        rows = n_steps // every + 1
+        rows = rows if stream is None else min(rows, streams.CHUNK_ROWS)
+        self.data = np.zeros((rows, sum(self.sizes.values())))  # row per sample
         self.count = 0
         self.off_grid = False
         self.last_t = -np.inf
@@ -187,6 +195,8 @@ class Recorder:
         self.max_rail = self.max_sleeper = 0.0
 
     def record(self, t: float) -> None:
+        if self.count == self.data.shape[0] and self.stream is not None:
+            self.flush()
         if self.count == self.data.shape[0]:
             self.data = np.concatenate([self.data, np.zeros_like(self.data)], axis=0)
         contact, sd = self.model.contact, self.model.mbs.systemData
@@ -254,10 +264,18 @@ class Recorder:
             self.progress(t)
         return not self.stop_requested
 
+    def flush(self) -> None:
+        """Write the buffer to the stream; keep what the next chunk's interpolation needs."""
+        keep = self.stream.write(self.data[:self.count], self.off_grid)
+        self.data[:keep] = self.data[self.count - keep:self.count]
+        self.count = keep
+
     @property
     def reached(self) -> float:
         """Last time recorded [s]."""
-        return float(self.data[self.count - 1, 0]) if self.count else 0.0
+        if self.count:
+            return float(self.data[self.count - 1, 0])
+        return self.stream.reached if self.stream is not None else 0.0
 
     def series(self) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """(time, channels) on the output grid up to the last recorded time."""
@@ -275,6 +293,9 @@ class Recorder:
 
     def drop_non_finite(self) -> bool:
         """Forget the samples from the first non-finite one on; True if there was one."""
+        if self.stream is not None and not self.stream.finite:
+            self.count = 0   # the stream has the samples up to the first non-finite one
+            return True
         bad = ~np.isfinite(self.data[:self.count]).all(axis=1)
         if not bad.any():
             return False
@@ -287,27 +308,33 @@ class Recorder:
         return int(round(self.reached / self.dt))
 
     def result(self, attrs: dict) -> Result:
-        time_, ch = self.series()
         p = self.model.params
         # snapshots taken, of times recorded, up to the first non-finite one
         taken = self.snap_time[:self.next_snap] <= self.reached + 1e-9 * self.dt
         finite = np.isfinite(self.snap_w[:self.next_snap]).all(axis=1)
         reached = int(np.argmin(taken & finite)) if not (taken & finite).all() else len(taken)
-        return Result(time=time_, contact_force=ch["force"], contact_approach=ch["approach"],
-                      wheel_x=ch["wheel_x"], wheel_displacement=ch["wheel_y"],
-                      probe_x=self.probe_x, rail_displacement=ch["rail_w"],
-                      rail_acceleration=ch["rail_a"], sleeper_acceleration=ch["sleeper_a"],
-                      ballast_acceleration=ch["ballast_a"],
-                      deflection_time=self.snap_time[:reached], deflection_x=self.model.mesh.x,
-                      deflection_w=self.snap_w[:reached],
-                      body_displacement=ch["body_y"], body_pitch=ch["body_pitch"],
+        static = dict(probe_x=self.probe_x, deflection_time=self.snap_time[:reached],
+                      deflection_x=self.model.mesh.x, deflection_w=self.snap_w[:reached],
                       wheel_vehicle=np.array(p.wheel_vehicle),
                       wheel_offset=np.array(p.wheel_offsets),
                       sleeper_x=self.model.layout.supports.sleeper_x,
+                      probe_sleeper_x=self.model.mesh.sleeper_x[self.probe_sleeper])
+        if self.stream is not None:   # the rest of the samples, then the series mapped
+            self.stream.write(self.data[:self.count], self.off_grid)
+            self.count = 0
+            if "seat" not in self.sizes:
+                static.update(rail_seat_force=np.zeros((0, 0)), ballast_force=np.zeros((0, 0)))
+            return Result(**self.stream.finish(static), **static, attrs=attrs)
+        time_, ch = self.series()
+        return Result(time=time_, contact_force=ch["force"], contact_approach=ch["approach"],
+                      wheel_x=ch["wheel_x"], wheel_displacement=ch["wheel_y"],
+                      rail_displacement=ch["rail_w"],
+                      rail_acceleration=ch["rail_a"], sleeper_acceleration=ch["sleeper_a"],
+                      ballast_acceleration=ch["ballast_a"],
+                      body_displacement=ch["body_y"], body_pitch=ch["body_pitch"],
                       rail_seat_force=ch.get("seat", np.zeros((0, 0))),
                       ballast_force=ch.get("ballast", np.zeros((0, 0))),
-                      attrs=attrs, wheel_irregularity=ch["eta"],
-                      probe_sleeper_x=self.model.mesh.sleeper_x[self.probe_sleeper])
+                      attrs=attrs, wheel_irregularity=ch["eta"], **static)
 
 
 def gather_row(row, t, force, approach, x, q, a, q_idx, a_idx, ballast_idx, body_idx, eta):
@@ -404,8 +431,10 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
     condensation = getattr(model.formulation, "Condensation", Condensation)
     model.contact.condensation = condensation(model) if condensed else None
     guards = Guards.of(p, model.kh)
+    # a window run into a folder streams its samples to result.h5 (bounded memory)
+    stream = Path(out) / "result.h5" if window is not None and out is not None else None
     rec = Recorder(model, n_steps, p.output.every, p.output.deflection_snapshots,
-                   p.solver.max_contact_force, progress, guards)
+                   p.solver.max_contact_force, progress, guards, stream)
     rec.record(0.0)
     rec.snapshot(0.0)
     model.mbs.SetPostStepUserFunction(rec if window is None else window.post_step(rec))
@@ -467,7 +496,9 @@ def _finish(model: Model, rec: Recorder, solver, error: str | None, loop_cpu: fl
     attrs["warnings"] = "\n".join(rec.guards.evaluate(
         result.contact_force, result.contact_approach, max(rec.max_rail, snapshots),
         rec.max_sleeper))
-    if out is not None:
+    if rec.stream is not None:
+        rec.stream.save(result)
+    elif out is not None:
         result.save(Path(out) / "result.h5")
     return result
 

@@ -1,0 +1,157 @@
+"""The recorder's samples streamed to ``result.h5`` in chunks, so that a long run's memory
+stays bounded (used for window runs written to a folder, :func:`exutrack.solve.run_dynamic`).
+
+The file is the one :meth:`exutrack.result.Result.save` writes, dataset for dataset, with the
+same names, units and attributes.  It is written as ``result.h5.tmp`` while the run goes on:
+the time series are contiguous float64 datasets of the run's full length (``n_steps // every
++ 1`` samples), filled chunk by chunk as the recorder's buffer of :data:`CHUNK_ROWS` samples
+fills up.  When the run ends (complete, failed or interrupted) the series are cut to the
+samples reached, the other datasets and the attributes are written and the file is renamed to
+``result.h5``, as :meth:`Result.save` does.  The Result returned then maps the file's series
+(numpy memmaps), so that it holds no copy of them in memory.
+
+Samples between grid points (after Exudyn reduced a step) are interpolated onto the output
+grid within their chunk; the chunk keeps its last raw sample as the first of the next, so
+every grid point is interpolated between the two raw samples around it, as
+:meth:`exutrack.solve.Recorder.series` does over the whole record.  A run without reduced steps
+writes its samples as recorded: the file equals a non-streamed one bit for bit.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .result import DATASETS, Result, write_attributes, write_dataset
+
+#: Samples held in memory before they are written (35 channels of case 3: 1.1 MB).
+CHUNK_ROWS = 4096
+
+#: The recorder's channels (``Recorder.sizes``) and their datasets in ``result.h5``.
+CHANNEL_DATASETS = {"time": "time", "force": "contact_force", "approach": "contact_approach",
+                    "wheel_x": "wheel_x", "wheel_y": "wheel_displacement",
+                    "rail_w": "probes/rail_displacement", "rail_a": "probes/rail_acceleration",
+                    "sleeper_a": "probes/sleeper_acceleration",
+                    "ballast_a": "probes/ballast_acceleration",
+                    "body_y": "vehicle/body_displacement", "body_pitch": "vehicle/body_pitch",
+                    "eta": "wheel_irregularity", "seat": "sleepers/rail_seat_force",
+                    "ballast": "sleepers/ballast_force"}
+
+
+class Stream:
+    """Writer of one run's ``result.h5`` in chunks.
+
+    Parameters
+    ----------
+    path : path
+        The ``result.h5`` to write (``result.h5.tmp`` until :meth:`save`).
+    sizes : dict
+        Channels and their widths, in row order (``Recorder.sizes``).
+    n_samples : int
+        Samples of the complete run on the output grid.
+    step : float
+        Output grid spacing [s] (``output.every`` x ``run.dt``).
+    """
+
+    def __init__(self, path: str | os.PathLike, sizes: dict[str, int], n_samples: int,
+                 step: float):
+        import h5py
+
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = self.path.with_name(self.path.name + ".tmp")
+        self.sizes, self.n_samples, self.step = dict(sizes), int(n_samples), float(step)
+        self.written = 0           #: grid samples written
+        self.finite = True         #: False once a non-finite sample was met (not written)
+        self.reached = 0.0         #: time of the last finite raw sample passed [s]
+        self.file = h5py.File(self.tmp, "w")
+        self.slices, k = {}, 0
+        for name, n in self.sizes.items():
+            self.slices[name] = slice(k, k + n)
+            k += n
+            shape = (self.n_samples,) if name == "time" else (n, self.n_samples)
+            write_dataset(self.file, CHANNEL_DATASETS[name], shape=shape)
+
+    def write(self, rows: np.ndarray, off_grid: bool) -> int:
+        """Write the samples ``rows`` (sample, channel) of the recorder's buffer; return how
+        many leading rows the buffer must keep (the last raw sample when samples fall
+        between grid points, for the next chunk's interpolation)."""
+        if not self.finite or len(rows) == 0:
+            return 0
+        bad = ~np.isfinite(rows).all(axis=1)
+        if bad.any():   # the samples up to the first non-finite one; none after it
+            rows, self.finite = rows[:int(np.argmax(bad))], False
+        if len(rows):
+            self.reached = float(rows[-1, 0])
+        if off_grid:
+            if len(rows) == 0:
+                return 0
+            first = self.written
+            last = min(int(np.floor(rows[-1, 0] / self.step + 1e-6)), self.n_samples - 1)
+            grid = np.arange(first, last + 1) * self.step
+            block = np.array([np.interp(grid, rows[:, 0], col) for col in rows.T]).T
+            block[:, 0] = grid
+            self._put(block)
+            return 1 if self.finite else 0
+        self._put(rows)
+        return 0
+
+    def _put(self, block: np.ndarray) -> None:
+        k0, k1 = self.written, self.written + len(block)
+        if k1 > self.n_samples:
+            raise ValueError(f"{k1} samples for a run of {self.n_samples}")
+        for name, s in self.slices.items():
+            ds = self.file[CHANNEL_DATASETS[name]]
+            if name == "time":
+                ds[k0:k1] = block[:, 0]
+            else:
+                ds[:, k0:k1] = block[:, s].T
+        self.written = k1
+        self.file.flush()
+
+    def finish(self, static: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Cut the series to the samples written, write the datasets in ``static`` (Result
+        field: value) and close the file; the series as read-only memmaps by Result field."""
+        f = self.file
+        if self.written < self.n_samples:   # a run that stopped early: copy, chunk by chunk
+            for name in self.sizes:
+                key = CHANNEL_DATASETS[name]
+                old = f[key]
+                f.move(key, key + ".full")
+                new = write_dataset(f, key, shape=old.shape[:-1] + (self.written,))
+                for k in range(0, self.written, CHUNK_ROWS):
+                    end = min(k + CHUNK_ROWS, self.written)
+                    new[..., k:end] = old[..., k:end]
+                del f[key + ".full"]
+        for key, d in DATASETS.items():
+            if d.field in static and static[d.field] is not None:
+                write_dataset(f, key, np.asarray(static[d.field]))
+        offsets = {}
+        for name in self.sizes:
+            ds = f[CHANNEL_DATASETS[name]]
+            offsets[DATASETS[CHANNEL_DATASETS[name]].field] = (ds.id.get_offset(), ds.shape)
+        f.close()
+        return {field: _mapped(self.tmp, offset, shape) for field, (offset, shape)
+                in offsets.items()}
+
+    def save(self, result: Result) -> Path:
+        """Write the datasets derived from ``result`` (the maxima per sleeper) and its
+        attributes, and rename the file to ``result.h5``."""
+        import h5py
+
+        with h5py.File(self.tmp, "r+") as f:
+            for key, d in DATASETS.items():
+                if d.derived:
+                    write_dataset(f, key, np.asarray(getattr(result, d.field)))
+            write_attributes(f, result.attrs)
+        os.replace(self.tmp, self.path)
+        return self.path
+
+
+def _mapped(path: Path, offset: int | None, shape: tuple[int, ...]) -> np.ndarray:
+    """A read-only map of a contiguous float64 dataset (an empty array if it has no data)."""
+    if offset is None or 0 in shape:
+        return np.zeros(shape)
+    return np.memmap(path, dtype="<f8", mode="r", offset=offset, shape=shape)
