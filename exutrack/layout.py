@@ -31,6 +31,7 @@ import numpy as np
 from .mesh import RailMesh, rail_mesh
 from .params import Params
 from .params.tree import in_zone, zone_extent, zone_sections
+from .params.window import travelled_track
 from .rail import RailSection
 
 #: A pad spring closer than this to a rail node sits on it [m].
@@ -276,12 +277,36 @@ def supports(p: Params, mesh: RailMesh, values: dict[str, np.ndarray],
                     ballast_dofs=math.isfinite(v["kf"][0]), gap=gap)
 
 
+def travelled_values(p: Params) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """:func:`sleeper_values` of every sleeper of the track a run travels: a window run's
+    full-length track (:func:`exutrack.params.window.travelled_track`), else ``p``'s."""
+    full = travelled_track(p) if p.run.window else p
+    return sleeper_values(full, full.sleeper_positions()[0])
+
+
+def window_layout(p: Params, layout: TrackLayout, values: dict[str, np.ndarray],
+                  gap: np.ndarray, shift: int) -> TrackLayout:
+    """The layout of a window moved by ``shift`` bays along the travelled track whose
+    per-sleeper ``values`` and ``gap`` are given (:func:`travelled_values`): its sleeper k
+    takes the values of travelled sleeper k + shift, its end planes halved as always."""
+    n = layout.supports.n_sleepers
+    here = {k: v[shift:shift + n] for k, v in values.items()}
+    return TrackLayout(mesh=layout.mesh, section=layout.section,
+                       pads=pad_springs(p, layout.mesh, here["kp"], here["cp"]),
+                       supports=supports(p, layout.mesh, here, gap[shift:shift + n]),
+                       joint_stiffness=layout.joint_stiffness)
+
+
 def build_layout(p: Params) -> TrackLayout:
-    """The track layout of parameter tree ``p``."""
+    """The track layout of parameter tree ``p`` (of a window run: the window at its start)."""
     sleeper_x, bays = p.sleeper_positions()
     mesh = rail_mesh(sleeper_x, bays, p.pad.length, p.rail.pad_elements,
                      p.rail.free_span_elements, [j.x for j in p.track.joints])
-    values, gap = sleeper_values(p, sleeper_x)
+    if p.run.window and p.track.zones:
+        values, gap = travelled_values(p)
+        values, gap = {k: v[:len(sleeper_x)] for k, v in values.items()}, gap[:len(sleeper_x)]
+    else:
+        values, gap = sleeper_values(p, sleeper_x)
     return TrackLayout(mesh=mesh, section=RailSection.of(p.rail),
                        pads=pad_springs(p, mesh, values["kp"], values["cp"]),
                        supports=supports(p, mesh, values, gap),
@@ -293,6 +318,8 @@ def describe_zones(p: Params) -> list[str]:
     """One line per zone and joint of ``p``: its range and the values it resolves to."""
     if not p.track.zones and not p.track.joints:
         return []
+    if p.run.window and p.run.t_end is not None:   # the zones along the travelled track
+        p = travelled_track(p)
     x, _ = p.sleeper_positions()
     values, _ = sleeper_values(p, x)
     own = support_values(p)

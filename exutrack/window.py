@@ -35,8 +35,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.sparse as sp
 
 from .contact import ON_GRID, ContactGeometry, Geometry
+from .layout import travelled_values, window_layout
+from .track_matrices import track_matrices
 
 #: Steps of contact geometry computed at once (the schedule of a long run, in pieces).
 PLAN_CHUNK = 8192
@@ -133,6 +136,17 @@ class Window:
                                    ).astype(np.int64)
         self.newmark = model.params.solver.integrator == "newmark"
         self.snapshot_offset: list[float] = []
+        #: with zones: the support values of every sleeper of the travelled track, and the
+        #: layout of the window where it is now (see :meth:`carry_properties`)
+        self.layout = model.layout
+        self.values = travelled_values(model.params) if model.params.track.zones else None
+        self.property_updates = 0   #: shifts that changed the window's support values
+        if self.values is not None:
+            local = np.empty(model.layout.n_rail, dtype=np.int64)
+            local[0::2], local[1::2] = c.rail_w, c.rail_theta
+            #: ODE2 index of each coordinate of the track matrices
+            self.track_ode2 = np.concatenate([local, c.sleeper, c.ballast]).astype(np.int64)
+            self.matrices = track_matrices(model.layout)
 
     @property
     def shifts(self) -> int:
@@ -167,6 +181,42 @@ class Window:
             new_a -= solver.alphaM / solver.alphaF * d
         q[:], v[:], a[:] = new_q, new_v, new_a
         self.geometry.shifts += 1
+        if self.values is not None:
+            self.carry_properties(solver)
+
+    def carry_properties(self, solver) -> None:
+        """Give the window's sleepers the support values of the travelled track where they now
+        are (sleeper k those of travelled sleeper k + shifts): the superelement's M, K and D,
+        the solver's mass matrix and Jacobian, and the condensation's J (its track block
+        changed by the difference, factorised again at the next step)."""
+        values, gap = self.values
+        new = window_layout(self.model.params, self.layout, values, gap, self.shifts)
+        old_s, new_s, old_p, new_p = self.layout.supports, new.supports, self.layout.pads, new.pads
+        if all(np.array_equal(getattr(old_s, f), getattr(new_s, f)) for f in (
+                "seat_stiffness", "sleeper_mass", "ballast_mass", "ballast_stiffness",
+                "ballast_damping", "subgrade_stiffness", "subgrade_damping", "shear_stiffness",
+                "shear_damping")) and np.array_equal(old_p.stiffness, new_p.stiffness) \
+                and np.array_equal(old_p.damping, new_p.damping):
+            self.layout = new
+            return
+        model, before, after = self.model, self.matrices, track_matrices(new)
+        model.formulation.update_track(model.mbs, model.track, after)
+        solver.ComputeMassMatrix(model.mbs)
+        solver.conv.jacobianUpdateRequested = True
+        cond = model.contact.condensation
+        if cond is not None:
+            pos = cond.position[self.track_ode2]
+            n = cond.blocks[0][0].shape[0]
+            deltas = []
+            for key in ("m", "k", "d"):
+                dm = (getattr(after, key) - getattr(before, key)).tocoo()
+                r, col = pos[dm.row], pos[dm.col]
+                keep = (r < n) & (col < n)
+                deltas.append(sp.csc_matrix((dm.data[keep], (r[keep], col[keep])), shape=(n, n)))
+            cond.blocks[0] = tuple(b + d for b, d in zip(cond.blocks[0], deltas))
+            cond.h = cond.step = None   # J and its factors again at the next step
+        self.layout, self.matrices = new, after
+        self.property_updates += 1
 
     def track_probes(self, rec) -> None:
         """The recorder's probes follow their point of the track back by one bay; a point the
@@ -203,5 +253,6 @@ class Window:
     def attrs(self) -> dict:
         """The window's attributes of the result."""
         return dict(window=True, window_length=float(self.model.mesh.length),
+                    window_property_updates=self.property_updates,
                     window_shifts=self.shifts, window_bay=self.bay,
                     window_snapshot_offset=np.array(self.snapshot_offset, float))

@@ -127,6 +127,27 @@ def test_window_matches_full_length_track():
     assert rw.attrs["n_dof"] < rf.attrs["n_dof"]
 
 
+#: a stiffer stretch from 26 m (a 1.5 m ramp) to 43 m: the front wheel starts on its ramp at
+#: 26.4 m, and the bays that enter the 38.35 m window during the run (38.35-42.9 m) lie in it
+ZONE = {"x0": 26.0, "x1": 43.0, "ramp": 1.5, "ballast": {"stiffness": 3.0e8},
+        "pad": {"stiffness": 5.0e8}}
+
+
+def test_window_carries_zones():
+    """Case 3 (linear rail) with a zone: the window's sleepers take the support values of the
+    travelled track where they are after each shift (the entering bays the zone's, the
+    shifted ones their own); contact forces within 0.5 % of the full-length track with the
+    same zone."""
+    zones = {"track.zones": [ZONE]}
+    pw = _params(**{"run.window": True, "track.n_sleepers": 60, "run.t_end": 0.2, **zones})
+    pf = _params(**{"track.n_sleepers": full_length_sleepers(pw), "run.t_end": 0.2, **zones})
+    rw, rf = simulate(pw), simulate(pf)
+    assert rw.attrs["window_shifts"] == rw.attrs["window_property_updates"] == 7
+    np.testing.assert_allclose(rw.wheel_x, rf.wheel_x, atol=1e-9)
+    error = _force_error(rw, rf)
+    assert error.max() <= FORCE_TOL, f"window vs full track with a zone, per wheel: {error}"
+
+
 @pytest.mark.validation
 def test_window_length_convergence():
     """The difference to the full-length track falls as the window's front margin grows."""
@@ -155,6 +176,9 @@ def test_window_beam_rail():
     ({"run.track_self_weight": True}, "run.track_self_weight"),
     ({"output.sleeper_forces": True}, "output.sleeper_forces"),
     ({"solver.spectral_radius": 0.0}, "solver.spectral_radius"),
+    ({"rail.formulation": "beam", "track.zones": [ZONE]}, "track.zones"),
+    ({"track.zones": [{**ZONE, "spacing": 0.6}]}, "track.zones[0].spacing"),
+    ({"track.zones": [{**ZONE, "gap": 1e-3}]}, "track.zones[0].gap"),
 ])
 def test_window_refuses_what_it_cannot_carry(changes, key):
     base = {"run.window": True, "track.n_sleepers": 60, "run.t_end": 0.1}

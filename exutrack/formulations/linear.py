@@ -78,6 +78,15 @@ def add_track(mbs: exu.MainSystem, layout: TrackLayout, ground_marker: int) -> T
     return TrackItems(rail, sleeper_nodes, ballast_nodes)
 
 
+def update_track(mbs: exu.MainSystem, items: TrackItems, matrices) -> None:
+    """Give the superelement of ``items`` the M, K and D of ``matrices`` (TrackMatrices of
+    the same mesh and coordinates with other support values: a moving window over zones,
+    :mod:`exutrack.window`).  The solver must then recompute its mass matrix and Jacobian."""
+    for name, m in (("massMatrix", matrices.m), ("stiffnessMatrix", matrices.k),
+                    ("dampingMatrix", matrices.d)):
+        mbs.SetObjectParameter(items.rail.elements[0], name, _container(m))
+
+
 def newton_terms(model, triplets: dict) -> tuple[list[int], list[tuple[int, int]]]:
     """Nothing beyond the matrix emitter's rail elements: no coordinate held beyond the ends',
     no ties."""

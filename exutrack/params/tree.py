@@ -270,7 +270,10 @@ def zone_sections(p: Params, z) -> dict[str, Section]:
 
 
 def check_zones(p: Params) -> None:
-    """Zones inside the track, not overlapping, with valid values; joints inside the rail."""
+    """Zones inside the track, not overlapping, with valid values; joints inside the rail.
+    A window run's zones lie along the track it travels: :func:`check_window` checks them."""
+    if p.run.window and p.run.t_end is not None:
+        return
     n, length = p.n_sleepers, p.track_length
     spans = []
     for z in p.track.zones:

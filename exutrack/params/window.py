@@ -10,8 +10,9 @@ the parameter tree, no Exudyn.
 from __future__ import annotations
 
 import math
+import warnings
 
-from .fields import ParameterError
+from .fields import ParameterError, ParameterWarning
 
 #: Rail formulations whose state is a plain nodal vector that a bay shift can move.
 WINDOW_FORMULATIONS = ("linear", "beam")
@@ -32,6 +33,15 @@ def full_length_sleepers(p) -> int:
     return p.track.n_sleepers + round((run_length(p) - p.track_length) / spacing)
 
 
+def travelled_track(p):
+    """The tree of the full-length track a window run travels (``run.window = false``, the
+    sleepers of :func:`full_length_sleepers`): its zones and their values are the window's,
+    along the travelled x."""
+    with warnings.catch_warnings():   # given once for the window run itself
+        warnings.simplefilter("ignore", ParameterWarning)
+        return p.replace(**{"run.window": False, "track.n_sleepers": full_length_sleepers(p)})
+
+
 def check_window(p) -> None:
     """What the window does not carry yet is refused, naming the key; the window must hold
     the train, its margins and the bay it advances before each shift."""
@@ -42,9 +52,18 @@ def check_window(p) -> None:
     if p.rail.formulation not in WINDOW_FORMULATIONS:
         refuse("rail.formulation", p.rail.formulation, " or ".join(map(repr, WINDOW_FORMULATIONS)),
                "The modal rail's coordinates cannot be shifted by a bay")
-    if p.track.zones:
-        refuse("track.zones", f"{len(p.track.zones)} zone(s)", "none",
-               "The window does not carry varying track properties yet")
+    if p.track.zones and p.rail.formulation != "linear":
+        refuse("track.zones", f"{len(p.track.zones)} zone(s)", "none with rail.formulation = "
+               f"{p.rail.formulation!r}, or rail.formulation = 'linear'",
+               "The window carries zones on the linear rail only (the beam rail's pads, "
+               "sleepers and ballast are separate Exudyn items, not updated by a shift)")
+    for z in p.track.zones:
+        if z.spacing is not None:
+            refuse(f"{z.key}.spacing", z.spacing, "unset (track.sleeper_spacing)",
+                   "The window shifts whole bays of one mesh: the sleeper spacing cannot vary")
+        if z.gap:
+            refuse(f"{z.key}.gap", z.gap, "0", "Voided sleepers add springs outside the "
+                   "superelement that a shift does not move")
     if p.track.joints:
         refuse("track.joints", f"{len(p.track.joints)} joint(s)", "none",
                "The window does not carry rail joints yet")
@@ -57,6 +76,8 @@ def check_window(p) -> None:
     if p.solver.integrator != "newmark" and p.solver.spectral_radius <= 0.0:
         refuse("solver.spectral_radius", p.solver.spectral_radius, "> 0",
                "At 0 the algorithmic accelerations cannot be carried across a shift")
+    if p.track.zones:   # checked against the travelled track (the window holds a part)
+        travelled_track(p)
     spacing = p.track.sleeper_spacing
     start, end = p.margins
     need = start + p.wheel_offsets[-1] + spacing + end
