@@ -9,6 +9,16 @@ jitter where a wheel crosses the edge of a pad zone (the element length changes 
 the contact damping sees the jump of the convective rate), whose single samples change by
 up to 2 % for differences of 1e-4 in the track state; the 2 kHz band holds everything the
 case-3 checks use.
+
+Those single-sample differences are not the condensed contact's: case 3 over 0.2 s in a 60
+sleeper window against its full-length track gives the same largest unfiltered difference,
+1.47 % of the mean force on the front wheel, with ``solver.contact_condensation = true``
+and ``false`` (Exudyn's own Newton contact), and 0.27 % band-limited in both.  Nor are they
+the shift's: the largest samples fall with the front wheel at x mod 0.65 m = 0.085-0.092 m
+(the pad zone's edge, pad.length / 2 = 0.085 m) or on the sleeper centre, 168-229 steps after
+a shift (433 steps per bay), not at the shift.  They are the contact's sensitivity at the
+pad-zone edges to the small difference of the track state (median 3e-5 of the force)
+that the window's ends leave, present with either contact treatment.
 """
 
 from __future__ import annotations
@@ -148,14 +158,21 @@ def test_window_carries_zones():
     assert error.max() <= FORCE_TOL, f"window vs full track with a zone, per wheel: {error}"
 
 
+#: change of the difference to the full-length track allowed between window lengths: a
+#: tenth of the issue's tolerance (measured: 1.1e-4 from 50 to 80 sleepers)
+CONVERGED = 0.1 * FORCE_TOL
+
+
 @pytest.mark.validation
 def test_window_length_convergence():
-    """The difference to the full-length track falls as the window's front margin grows."""
-    errors = []
-    for n in (50, 60, 80):
-        errors.append(_force_error(*_window_and_full(n, 0.2)).max())
-    assert errors[-1] <= FORCE_TOL, errors
-    assert errors[-1] <= errors[0], f"no convergence with the window length: {errors}"
+    """Window length (its front margin): from 50 to 80 sleepers (the front end 19.5 m further
+    ahead of the front wheel) the difference to the full-length track changes by less than
+    a tenth of the 0.5 % tolerance, and every length is within it.  The front end is
+    converged at 50 sleepers: the remaining difference (measured 0.26-0.27 % at 50, 60 and
+    80 sleepers, not falling with the length) does not come from it."""
+    errors = [_force_error(*_window_and_full(n, 0.2)).max() for n in (50, 60, 80)]
+    assert max(errors) <= FORCE_TOL, errors
+    assert max(errors) - min(errors) <= CONVERGED, f"not converged in the window length: {errors}"
 
 
 @pytest.mark.validation
