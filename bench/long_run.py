@@ -43,8 +43,11 @@ print(json.dumps(dict(distance=distance, n_dof=r.attrs["n_dof"], n_steps=r.attrs
 
 def measure(distance: float, sets: list[str]) -> dict:
     """One run in a child process; its figures."""
-    out = subprocess.run([sys.executable, "-c", _CHILD, str(distance), *sets], check=True,
+    out = subprocess.run([sys.executable, "-c", _CHILD, str(distance), *sets],
                          capture_output=True, text=True)
+    if out.returncode:   # the child's own error, not only its exit status
+        raise SystemExit(f"the {distance:g} m run failed (exit {out.returncode}):\n"
+                         + "\n".join(out.stderr.strip().splitlines()[-15:]))
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -249,6 +249,7 @@ class Result:
         """
         import h5py
 
+        encode_attributes(self.attrs)   # a bad attribute fails before any file is made
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(path.name + ".tmp")
