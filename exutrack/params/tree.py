@@ -30,6 +30,7 @@ from .sections import (
     VehicleParams,
     WheelDefectParams,
 )
+from .window import check_window, run_length
 
 SECTIONS: dict[str, type[Section]] = {
     cls.section: cls for cls in (RunParams, VehicleParams, TrackParams, RailParams, PadParams,
@@ -202,7 +203,9 @@ def check_combinations(p: Params) -> None:
                              f">= {math.ceil((first.length + start + end) / spacing) + 1} "
                              f"for a vehicle of {first.length:g} m with margins "
                              f"{start:g} + {end:g} m", "The vehicle does not fit on the track")
-    if p.run.t_end is not None:
+    if p.run.window:
+        check_window(p)
+    elif p.run.t_end is not None:
         x_front_end = p.wheel_start_positions[0] + p.run.speed * p.run.t_end
         if x_front_end > p.track_length:
             t_max = (p.track_length - p.wheel_start_positions[0]) / p.run.speed
@@ -267,7 +270,10 @@ def zone_sections(p: Params, z) -> dict[str, Section]:
 
 
 def check_zones(p: Params) -> None:
-    """Zones inside the track, not overlapping, with valid values; joints inside the rail."""
+    """Zones inside the track, not overlapping, with valid values; joints inside the rail.
+    A window run's zones lie along the track it travels: :func:`check_window` checks them."""
+    if p.run.window and p.run.t_end is not None:
+        return
     n, length = p.n_sleepers, p.track_length
     spans = []
     for z in p.track.zones:
@@ -333,7 +339,7 @@ def defect_radius(p: Params, d) -> float:
 
 def check_defects(p: Params) -> None:
     """Local defects inside the rail; an insulated joint's gap narrower than the wheel."""
-    length = p.track_length
+    length = run_length(p)
     for d in p.irregularity.defects:
         start, end = d.extent
         if start < 0.0 or end > length:
