@@ -261,7 +261,8 @@ def condensed_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch,
                     gx += weight_x[j, k] * value
             c[j, m] = s * g
             cx[j, m] = s * gx
-    f, d = contact_forces(d0a, rate_a, c, cx, force, kh, ckh, ch, gamma_prime, speed)
+    f, d = contact_forces(d0a, rate_a, c, rate_matrix(c, cx, gamma_prime, speed), force, kh,
+                          ckh, ch)
     df = f - force
     for m in range(nw):     # z = s J^-1 G dF, within each column's support
         for n in range(width + 1):
@@ -281,10 +282,21 @@ def condensed_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch,
             nodal[j, k] = -force[j] * shape[j, k]
 
 
-def contact_forces(d0a, rate_a, c, cx, force, kh, ckh, ch, gamma_prime, speed):
+def rate_matrix(c, cx, gamma_prime, speed):
+    """d(rate)/dF of every wheel pair: gamma' C + V C_x (the update's velocity factor and the
+    convective part of the contact points' motion)."""
+    nw = c.shape[0]
+    cr = np.zeros((nw, nw))
+    for j in range(nw):
+        for m in range(nw):
+            cr[j, m] = gamma_prime * c[j, m] + speed * cx[j, m]
+    return cr
+
+
+def contact_forces(d0a, rate_a, c, cr, force, kh, ckh, ch):
     """(F, delta): the contact forces consistent with the condensed compliance, by Newton's
-    method from F_c = ``force``: delta0 = delta0_a - C (F - F_c), and its rate likewise with
-    gamma' C + V C_x (see the module docstring)."""
+    method from F_c = ``force``: delta0 = delta0_a - C (F - F_c), its rate
+    rate_a - C_r (F - F_c) (C_r: :func:`rate_matrix`; see the module docstring)."""
     nw = force.shape[0]
     f_c = force.copy()
     f = force.copy()
@@ -298,11 +310,11 @@ def contact_forces(d0a, rate_a, c, cx, force, kh, ckh, ch, gamma_prime, speed):
             rate = rate_a[j]
             for m in range(nw):
                 d0 -= c[j, m] * df[m]
-                rate -= (gamma_prime * c[j, m] + speed * cx[j, m]) * df[m]
+                rate -= cr[j, m] * df[m]
             law[j], d[j], kt = hertz_law(d0, rate, kh[j], ckh[j], ch)
             if law[j] > 0.0:
                 for m in range(nw):
-                    jac[j, m] += kt * c[j, m] + ch * (gamma_prime * c[j, m] + speed * cx[j, m])
+                    jac[j, m] += kt * c[j, m] + ch * cr[j, m]
         step = np.linalg.solve(jac, f - law)
         f -= step
         if np.abs(step).max() <= CONTACT_TOLERANCE * max(1.0, np.abs(f).max()):
@@ -310,5 +322,6 @@ def contact_forces(d0a, rate_a, c, cx, force, kh, ckh, ch, gamma_prime, speed):
     return f, d
 
 
+rate_matrix = compiled(rate_matrix)
 contact_forces = compiled(contact_forces)
 condensed_update = compiled(condensed_update)

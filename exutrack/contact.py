@@ -200,7 +200,9 @@ class ContactState:
         self.N = np.zeros((n, width))
         self.dNdx = np.zeros((n, width))
         self.compliance = np.zeros(n)
+        self.residual = np.zeros(n)   #: of it, the truncated modes' flexibility (modal rail)
         self.ckh = np.zeros(n)
+        self.ckh_local = np.zeros(n)
         self.eta = np.zeros(n)
         self.eta_slope = np.zeros(n)
 
@@ -208,10 +210,16 @@ class ContactState:
     def n_wheels(self) -> int:
         return len(self.kh)
 
-    def set_geometry(self, x, shape, shape_dx, compliance, eta, slope, eta_scale: float = 1.0):
-        """The geometry of the current step (see :meth:`ContactGeometry.at`)."""
+    def set_geometry(self, x, shape, shape_dx, compliance, eta, slope, eta_scale: float = 1.0,
+                     residual=None):
+        """The geometry of the current step (see :meth:`ContactGeometry.at`); ``residual``:
+        the part of the compliance that is the modal rail's truncated modes (see
+        :mod:`exutrack.formulations.modal`)."""
         self.x, self.N, self.dNdx, self.compliance = x, shape, shape_dx, compliance
         self.ckh = compliance * self.kh
+        if residual is not None:
+            self.residual = residual
+            self.ckh_local = (compliance - residual) * self.kh
         self.eta, self.eta_slope = eta, slope
         if eta_scale != 1.0:
             self.eta, self.eta_slope = eta_scale * eta, eta_scale * slope

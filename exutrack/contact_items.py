@@ -127,10 +127,12 @@ class WheelRailContact:
             t = self._static_time
         s = self.state
         x, element, shape, shape_dx, compliance, eta, slope = self.geometry.at(t)
+        residual = None
         if self._project is not None:
+            residual = self.rail.residual_flexibility(element, shape)
             shape, shape_dx = self._project(element, shape), self._project(element, shape_dx)
             element = self._no_element   # every wheel loads all the rail's coordinates
-        s.set_geometry(x, shape, shape_dx, compliance, eta, slope, self._eta_scale)
+        s.set_geometry(x, shape, shape_dx, compliance, eta, slope, self._eta_scale, residual)
         switched = np.nonzero(element != s.element)[0]
         for j in switched:
             self._switch(j, int(element[j]))
@@ -171,6 +173,12 @@ class WheelRailContact:
             self.condensation.correct(self.solver, s)
         if self._push is not None:
             self._push(self.mbs)
+
+    def accept_step(self) -> None:
+        """A step has converged: a condensation that keeps a history takes it."""
+        accept = getattr(self.condensation, "accept", None)
+        if accept is not None:
+            accept(self.solver, self.state)
 
     def evaluate(self) -> None:
         """All contact forces from the current coordinates, into the load cache."""

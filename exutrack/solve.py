@@ -10,6 +10,7 @@ from pathlib import Path
 
 import exudyn as exu
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .condensation import Condensation
 from .errors import Interrupted, SolverFailure
@@ -240,6 +241,7 @@ class Recorder:
         """Exudyn post-step function: record, stop on divergence or interrupt."""
         if t <= self.last_t:
             return True   # a repeated step
+        self.model.contact.accept_step()
         # Exudyn's Newton loop ends on a residual of the converged state, so the contact
         # cache already holds its forces (checked bit for bit by the tests)
         f = self.model.contact.force
@@ -444,8 +446,10 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
         model.mbs.sys["dynamicSolver"] = solver
         model.contact.solver = solver
         loop0 = time.process_time()
-        try:
-            if not solver.SolveSystem(model.mbs, ss):
+        try:   # one BLAS thread: the loop's small products, not a thread pool on every call
+            with threadpool_limits(limits=1, user_api="blas"):
+                solved = solver.SolveSystem(model.mbs, ss)
+            if not solved:
                 error = "Newton's method did not converge, even with reduced steps"
         except Exception as exc:  # Exudyn's SolverError, or an error in a user function
             error = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__

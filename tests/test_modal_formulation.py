@@ -115,12 +115,7 @@ def _study():
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("case", [1, pytest.param(3, marks=pytest.mark.xfail(
-    strict=True, reason="the contact damper sees the kept modes' rate only (the truncated "
-    "modes' static deflection r F has a rate too): case 3's contact.ch = 3e5 N s/m gives "
-    "rail and sleeper acceleration peaks 11 % and 12.5 % below the linear rail's at 5 kHz "
-    "(13 % at 3 kHz); case 2 "
-    "(ch = 1.5e5) an rms force 11 % low at 1.5-5 kHz, 0.05 % with ch = 0"))])
+@pytest.mark.parametrize("case", [1, 3])
 def test_default_cutoff_matches_the_linear_rail(case):
     """At the default cutoff, against the linear rail on the full runs: case 1's carrier
     amplitude within 1 % and its modulation index within 0.005; case 3's band-limited rail

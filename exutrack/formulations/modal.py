@@ -18,19 +18,29 @@ w(x) = Phi(x) . q.  The static flexibility of the truncated modes at x,
     r(x) = N(x)^T (K^-1 - sum_i<=n phi_i phi_i^T / omega_i^2)_e N(x)
 
 (the element block of the full model's static flexibility minus the kept
-modes' part), acts in series with the Hertz spring like the element's local
-compliance (:class:`exutrack.formulations.Interpolation`), so the contact is
-as stiff, statically, as in the full model.  The cross-flexibility of the
+modes' part) gives the truncated modes' deflection under wheel j, u_j = r(x_j) F_j,
+which acts in series with the Hertz spring (and the element's local compliance, see
+:class:`exutrack.formulations.Interpolation`), so the contact is as stiff, statically,
+as in the full model.  It also has a rate, which the contact damper ch sees: the
+approach's rate is the kept modes' minus du_j/dt, by the integrator's velocity rule
+
+    du/dt (t_n+1) = (u_n+1 - u_n) / (gamma h) - (1 - gamma)/gamma du/dt (t_n),
+
+with u_n+1 solved with the contact forces in the condensed update
+(:class:`Condensation`, :func:`residual_rate`).  Without that rate a large
+``contact.ch`` made the damping force wrong: case 3 (ch = 3e5 N s/m) had rail and
+sleeper acceleration peaks 11 % and 12.5 % below the linear rail's at every cutoff;
+with it they are within 0.6 % and 0.12 % at 5 kHz (``bench/modal_convergence.py``).
+The statics and the uncondensed contact (``solver.contact_condensation = false``)
+fold u into the series compliance, without its rate.  The cross-flexibility of the
 truncated modes between two wheels (2 m and more apart) is neglected: it decays
 within a few sleeper spacings.
 
-Known limitation: the contact damper ch sees the rate of the kept modes only; the rate
-of the truncated modes' (static) deflection r(x) F is missing, so with a large
-``contact.ch`` the damping force is too small: case 2 (ch = 1.5e5 N s/m) gives an rms
-dynamic contact force 11 % below the linear rail's at any cutoff from 1.5 to 5 kHz, and
-agrees within 0.1 % with ch = 0.  Case 1's track has ch = 0 and is not affected; case
-3's has ch = 3e5 N s/m.  The fix is the residual deflection's rate in the damper's
-(a massless coordinate -r F integrated with the step's factors): not done yet.
+What remains between the modal and the linear rail at a given time step is mostly
+the linear rail's modes far above the cutoff, which the integrator does not resolve
+(omega h of 2 and more at case 2's dt = 5.9e-5 s): on a short case-2 track the rms
+dynamic force differs by +1.9 % at 5 kHz with that dt, +0.45 % at dt/2 and -0.85 % at
+dt/4, the linear rail's own rms changing by 1.7 % over those time steps.
 
 The contact loads the modes as one vector, -sum_j F_j Phi(x_j), the object's
 force vector, set whenever the contact forces change; the condensed contact (:class:`Condensation`)
@@ -63,7 +73,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
 
-from ..condensation import contact_forces, step_factors, vehicle_matrices
+from ..condensation import contact_forces, rate_matrix, step_factors, vehicle_matrices
 from ..contact import approach_and_rate
 from ..kernels import compiled
 from ..layout import TrackLayout
@@ -262,6 +272,12 @@ class ModalRailItems(RailItems):
         """Modal shape functions (n_wheels, n_modes) of element shape functions (n_wheels, 4)."""
         return project(self.basis.phi, self.dofs, element, shape)
 
+    def residual_flexibility(self, element: np.ndarray, shape: np.ndarray) -> np.ndarray:
+        """r(x_j) of each wheel from its element and shape functions (n_wheels, 4) [m/N]."""
+        out = np.zeros(len(element))
+        residual_at(self.basis.residual, element, shape, out)
+        return out
+
     def take_loads(self, state) -> None:
         """The contact's rail loads (``state.nodal``: -F_j Phi(x_j)) become the object's
         force vector, each time :meth:`push_loads` is called."""
@@ -437,6 +453,12 @@ class Condensation:
         self.wheel_row = np.array([position[int(i)] for i in model.contact.state.iw])
         self.h = None
         self.step = None
+        state = model.contact.state
+        #: the truncated modes' deflection r F under each wheel [m] and its rate [m/s] at the
+        #: last step's end (the run starts from the static state: at rest)
+        self.u = state.residual * state.force
+        self.u_t = np.zeros(state.n_wheels)
+        self.accepted_time = 0.0
 
     def refresh(self, solver) -> None:
         """The factors of the step size h, and J^-1 when h changed."""
@@ -444,6 +466,8 @@ class Condensation:
         if h == self.h:
             return
         self.h, self.s, self.gamma_prime, self.beta_prime = step_factors(solver, h)
+        gamma = solver.newmarkGamma
+        self.rate_factor, self.rate_memory = 1.0 / (gamma * h), (1.0 - gamma) / gamma
         if self.step is not None and abs(h / self.step - 1) < 1e-6:
             return
         s, n = self.s, len(self.omega2)
@@ -465,10 +489,23 @@ class Condensation:
         modal_update(
             sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_t(copy=False),
             sd.GetODE2Coordinates_tt(copy=False), contact.idx, contact.iw, contact.N,
-            contact.dNdx, contact.eta, contact.eta_slope, contact.ckh, contact.kh, contact.ch,
-            contact.speed, self.inv_ptr, self.inv_col, self.inv_val, self.jv_inv,
+            contact.dNdx, contact.eta, contact.eta_slope, contact.ckh_local, contact.kh,
+            contact.ch, contact.speed, contact.residual, self.u, self.u_t, self.rate_factor,
+            self.rate_memory, self.inv_ptr, self.inv_col, self.inv_val, self.jv_inv,
             self.vehicle_index, self.wheel_row, self.s, self.gamma_prime, self.beta_prime,
             contact.force, contact.delta, contact.nodal)
+
+    def accept(self, solver, contact) -> None:
+        """A step has converged: its truncated-mode deflections r F and their rates become
+        the history of the next step's rate."""
+        t = solver.it.currentTime
+        if t == self.accepted_time:
+            return   # the same step again
+        self.accepted_time = t
+        self.refresh(solver)
+        u = contact.residual * contact.force
+        self.u_t = residual_rate(u, self.u, self.u_t, self.rate_factor, self.rate_memory)
+        self.u = u
 
 
 def mode_groups(damping: sp.csr_matrix) -> list[np.ndarray]:
@@ -493,16 +530,21 @@ def block_inverse(j: sp.csr_matrix, groups: list[np.ndarray]) -> sp.csr_matrix:
                          shape=(n, n))
 
 
-def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, speed, inv_ptr,
-                  inv_col, inv_val, jv_inv, vehicle_index, wheel_row, s, gamma_prime,
-                  beta_prime, force, delta, nodal):
+def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, ch, speed,
+                  residual, u_prev, u_t_prev, rate_factor, rate_memory, inv_ptr, inv_col,
+                  inv_val, jv_inv, vehicle_index, wheel_row, s, gamma_prime, beta_prime, force,
+                  delta, nodal):
     """The condensed contact update with the modes' block-diagonal J^-1 (CSR) and the
-    vehicles' dense one (see :class:`Condensation`)."""
+    vehicles' dense one, and the truncated modes' deflection u = r F under each wheel with
+    its rate (see :class:`Condensation`)."""
     nw, nm = shape.shape[0], shape.shape[1]
     d0a = np.zeros(nw)
     rate_a = np.zeros(nw)
     for j in range(nw):
         d0a[j], rate_a[j] = approach_and_rate(q, v, idx, iw, shape, shape_dx, eta, slope, speed, j)
+        u_c = residual[j] * force[j]
+        d0a[j] -= u_c
+        rate_a[j] -= residual_rate(u_c, u_prev[j], u_t_prev[j], rate_factor, rate_memory)
     u = np.zeros((nw, nm))   # J^-1 Phi(x_m)
     for m in range(nw):
         for i in range(nm):
@@ -521,7 +563,11 @@ def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, sp
                 gx += shape_dx[j, i] * u[m, i]
             c[j, m] = s * (g + jv_inv[wheel_row[j], wheel_row[m]])
             cx[j, m] = s * gx
-    f, d = contact_forces(d0a, rate_a, c, cx, force, kh, ckh, ch, gamma_prime, speed)
+    cr = rate_matrix(c, cx, gamma_prime, speed)
+    for j in range(nw):   # the truncated modes' deflection r F, in series with Hertz
+        c[j, j] += residual[j]
+        cr[j, j] += rate_factor * residual[j]
+    f, d = contact_forces(d0a, rate_a, c, cr, force, kh, ckh_local, ch)
     df = f - force
     for i in range(nm):   # z = s J^-1 G dF: the modes ...
         z = 0.0
@@ -546,4 +592,22 @@ def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch, sp
             nodal[j, i] = -force[j] * shape[j, i]
 
 
+def residual_rate(u, u_prev, u_t_prev, rate_factor, rate_memory):
+    """The rate of the truncated modes' deflection u at the step's end [m/s], by the
+    integrator's velocity rule (gamma): (u - u_prev) / (gamma h) - (1 - gamma)/gamma u_t_prev."""
+    return (u - u_prev) * rate_factor - rate_memory * u_t_prev
+
+
+def _residual_at(residual, element, shape, out):
+    """r(x_j) = N_j^T R_e N_j of every wheel: the truncated modes' static flexibility [m/N]."""
+    for j in range(shape.shape[0]):
+        acc = 0.0
+        for a in range(shape.shape[1]):
+            for b in range(shape.shape[1]):
+                acc += shape[j, a] * residual[element[j], a, b] * shape[j, b]
+        out[j] = acc
+
+
+residual_rate = compiled(residual_rate)
+residual_at = compiled(_residual_at)
 modal_update = compiled(_modal_update)
