@@ -40,6 +40,7 @@ import logging
 import math
 import os
 import re
+import socket
 import sys
 import threading
 import time
@@ -321,36 +322,53 @@ def run_point(p: Params, point_dir: str | os.PathLike) -> dict[str, Any]:
     the :func:`metric_names` of its wheels, ``failed`` (a
     :class:`~exutrack.errors.SolverFailure` or any other exception, its message in
     ``error``; the partial ``result.h5`` stays), or ``invalid`` (a ParameterError raised
-    while building the model).
+    while building the model).  ``row["timings"]`` says where the point's time went (see
+    :attr:`SweepResult.timings`).
     """
-    t0 = time.perf_counter()
+    t0, started = time.perf_counter(), time.time()
     row: dict[str, Any] = {"status": "ok", "error": "", "warnings": ""}
+    times: dict[str, Any] = {"worker": f"{socket.gethostname()}:{os.getpid()}",
+                             "start": started}
     n_wheels = n_wheels_of(p)
     metrics = dict.fromkeys(metric_names(n_wheels), math.nan)
     try:
         from .errors import SolverFailure
+        from .postprocess import metrics as _metrics  # noqa: F401 - timed with the imports
         from .solve import simulate
 
+        times["import [s]"] = time.perf_counter() - t0   # ~0 after a worker's first point
         with _EXUDYN_LOCK, warnings.catch_warnings():   # one run per process at a time
             warnings.simplefilter("ignore", ParameterWarning)   # recorded when built
             warnings.simplefilter("ignore", PlausibilityWarning)   # in the 'warnings' column
+            t1 = time.perf_counter()
             try:
                 result = simulate(p, out=point_dir)
             except SolverFailure as exc:
                 row.update(status="failed", error=str(exc) or type(exc).__name__)
                 result = exc.result
-            else:
+            times["simulate [s]"] = time.perf_counter() - t1
+            if row["status"] == "ok":
+                t2 = time.perf_counter()
                 metrics = key_metrics(result, n_wheels)
+                times["metrics [s]"] = time.perf_counter() - t2
             if result is not None:
                 row["warnings"] = str(result.attrs.get("warnings", "")).replace("\n", "; ")
                 if "wall_time" in result.attrs:
                     row["wall time [s]"] = float(result.attrs["wall_time"])
+                    # simulate's wall time after the run's own clock stopped: the guards and
+                    # writing result.h5
+                    times["run [s]"] = row["wall time [s]"]
+                    times["time loop cpu [s]"] = float(result.attrs.get("step_cpu_time",
+                                                                        math.nan))
+                    times["write [s]"] = times["simulate [s]"] - row["wall time [s]"]
     except ParameterError as exc:
         row.update(status="invalid", error=str(exc))
     except Exception as exc:  # noqa: BLE001 - a sweep records every failure and goes on
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     row.setdefault("wall time [s]", time.perf_counter() - t0)
+    times["total [s]"] = time.perf_counter() - t0
     row.update(metrics)
+    row["timings"] = times
     return row
 
 
@@ -363,6 +381,16 @@ class SweepResult:
     counts: ``n_ok`` (complete runs, reused ones included), ``n_failed``,
     ``n_invalid``, ``n_skipped`` (complete runs reused from an earlier sweep).
     ``metrics`` are the metric columns: every wheel of the longest train of the grid.
+
+    ``timings`` says where the wall time went [s]: ``"cluster start [s]"`` (the embedded
+    LocalCluster up with its worker processes; 0 for a given scheduler),
+    ``"kernel warm-up [s]"`` (compiling the numerical kernels before dispatch, 0 when
+    numba's cache already holds them), ``"points"`` (per point run: ``worker``,
+    ``start`` (epoch seconds), ``import [s]`` (exutrack's solver and postprocessing in
+    the worker, about 0 after its first point), ``simulate [s]``, of it ``run [s]``
+    (model build, static start and time loop) and ``write [s]`` (guards, ``result.h5``),
+    ``time loop cpu [s]``, ``metrics [s]``, ``total [s]``), ``"finish [s]"`` (summary and
+    plots) and ``"total [s]"`` (the whole call after validation).
     """
 
     out: Path
@@ -376,6 +404,7 @@ class SweepResult:
     files: list[Path] = field(default_factory=list)
     figures: list[Path] = field(default_factory=list)
     metrics: tuple[str, ...] = field(default_factory=lambda: metric_names(4))
+    timings: dict[str, Any] = field(default_factory=dict)
 
     @property
     def n_points(self) -> int:
@@ -570,7 +599,10 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
                   cluster_options, progress: bool, plots: bool, verbose: bool) -> SweepResult:
     """Reuse, submit and record the points of a validated grid into ``out``."""
     total = len(points)
+    t_start = time.perf_counter()
     rows: dict[int, dict[str, Any]] = {}
+    timings: dict[str, Any] = {"cluster start [s]": 0.0, "kernel warm-up [s]": 0.0,
+                               "points": {}}
     counts = dict.fromkeys(STATUSES, 0)
     reused_count = 0
     bar = _progress_bar(total, progress)
@@ -583,6 +615,8 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
                           "wall time [s]": row.get("wall time [s]", math.nan),
                           "warnings": "; ".join(notes),
                           **{m: row.get(m, math.nan) for m in metrics}}
+        if "timings" in row:
+            timings["points"][pt.name] = row["timings"]
         counts[row["status"]] += 1
         reused_count += reused
         if row["status"] != "ok":
@@ -609,7 +643,8 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
             else:
                 todo.append((pt, point_dir))
         if todo:
-            _run_on_cluster(todo, scheduler, workers, cluster_options, done, verbose)
+            _run_on_cluster(todo, scheduler, workers, cluster_options, done, verbose,
+                            timings)
     except KeyboardInterrupt:
         for pt in points:
             if pt.index not in rows:
@@ -619,7 +654,12 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
     finally:
         if bar is not None:
             bar.close()
-    return _finish(out, keys, points, rows, reused_count, metrics, plots=plots)
+    t_finish = time.perf_counter()
+    res = _finish(out, keys, points, rows, reused_count, metrics, plots=plots)
+    timings["finish [s]"] = time.perf_counter() - t_finish
+    timings["total [s]"] = time.perf_counter() - t_start
+    res.timings = timings
+    return res
 
 
 def _reused_row(path: Path, toml: str, n_wheels: int) -> dict[str, Any] | None:
@@ -643,11 +683,16 @@ def _reused_row(path: Path, toml: str, n_wheels: int) -> dict[str, Any] | None:
 
 
 def _run_on_cluster(todo: list[tuple[SweepPoint, Path]], scheduler, workers: int | None,
-                    cluster_options: Mapping[str, Any] | None, done, verbose: bool) -> None:
-    """Submit the points; ``done(point, row)`` as each completes."""
+                    cluster_options: Mapping[str, Any] | None, done, verbose: bool,
+                    timings: dict[str, Any]) -> None:
+    """Submit the points; ``done(point, row)`` as each completes; the cluster's start
+    time into ``timings``."""
     from distributed import as_completed
 
+    t0 = time.perf_counter()
     client, to_close = _open_client(scheduler, workers, cluster_options, len(todo), verbose)
+    if to_close and to_close[-1] is not client:    # an embedded LocalCluster
+        timings["cluster start [s]"] = time.perf_counter() - t0
     futures = {}
     try:
         stamp = time.time_ns()
