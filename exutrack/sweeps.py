@@ -629,6 +629,7 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
             bar.update(1)
 
     todo: list[tuple[SweepPoint, Path]] = []
+    background: list[threading.Thread] = []   # the cluster's shutdown, the finish's imports
     try:
         for pt in points:
             if pt.params is None:
@@ -644,18 +645,22 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
                 todo.append((pt, point_dir))
         if todo:
             _run_on_cluster(todo, scheduler, workers, cluster_options, done, verbose,
-                            timings)
+                            timings, background)
     except KeyboardInterrupt:
         for pt in points:
             if pt.index not in rows:
                 done(pt, {"status": "cancelled", "error": "interrupted"})
         _finish(out, keys, points, rows, reused_count, metrics, plots=False)
+        _join(background)
         raise
     finally:
         if bar is not None:
             bar.close()
     t_finish = time.perf_counter()
-    res = _finish(out, keys, points, rows, reused_count, metrics, plots=plots)
+    try:
+        res = _finish(out, keys, points, rows, reused_count, metrics, plots=plots)
+    finally:
+        _join(background)     # the cluster closes while the summary and plots are written
     timings["finish [s]"] = time.perf_counter() - t_finish
     timings["total [s]"] = time.perf_counter() - t_start
     res.timings = timings
@@ -682,11 +687,46 @@ def _reused_row(path: Path, toml: str, n_wheels: int) -> dict[str, Any] | None:
         return None
 
 
+def _in_background(fn, *args) -> threading.Thread:
+    thread = threading.Thread(target=fn, args=args, daemon=True, name="exutrack-sweep")
+    thread.start()
+    return thread
+
+
+def _join(threads: list[threading.Thread]) -> None:
+    for thread in threads:
+        thread.join()
+    threads.clear()
+
+
+def _import_finish_modules() -> None:
+    """Import what the summary and the plots need (matplotlib, exutrack.postprocess with
+    scipy.signal, pandas, pyarrow: about 2 s) while the points run, not after the last one
+    with every worker idle."""
+    try:
+        import pandas  # noqa: F401
+        import pyarrow  # noqa: F401
+
+        from .postprocess import sweep_plots  # noqa: F401
+    except Exception as exc:  # noqa: BLE001 - only a head start: _finish imports them again
+        log.debug("background import for the summary: %s", exc)
+
+
+def _close(things: list) -> None:
+    for thing in things:
+        try:
+            thing.close()
+        except Exception as exc:  # noqa: BLE001 - the sweep's results are in by now
+            log.warning("closing %s: %s", type(thing).__name__, exc)
+
+
 def _run_on_cluster(todo: list[tuple[SweepPoint, Path]], scheduler, workers: int | None,
                     cluster_options: Mapping[str, Any] | None, done, verbose: bool,
-                    timings: dict[str, Any]) -> None:
+                    timings: dict[str, Any], background: list[threading.Thread]) -> None:
     """Submit the points; ``done(point, row)`` as each completes; the cluster's start
-    time into ``timings``."""
+    time into ``timings``.  Appends to ``background`` the threads the caller joins: the
+    imports of the summary's modules while the points run, and the closing of the client
+    and of an embedded cluster after the last point (while the summary is written)."""
     from distributed import as_completed
 
     t0 = time.perf_counter()
@@ -700,6 +740,7 @@ def _run_on_cluster(todo: list[tuple[SweepPoint, Path]], scheduler, workers: int
             fut = client.submit(run_point, pt.params, str(point_dir), pure=False,
                                 key=f"exutrack-sweep-{stamp}-{pt.name}")
             futures[fut] = pt
+        background.append(_in_background(_import_finish_modules))
         for fut in as_completed(futures):
             try:
                 row = fut.result()
@@ -710,8 +751,8 @@ def _run_on_cluster(todo: list[tuple[SweepPoint, Path]], scheduler, workers: int
         pending = [f for f in futures if not f.done()]
         if pending:
             client.cancel(pending)
-        for thing in to_close:
-            thing.close()
+        if to_close:
+            background.append(_in_background(_close, to_close))
 
 
 def _write_point_toml(path: Path, pt: SweepPoint, scene: str) -> None:

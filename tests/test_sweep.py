@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import shutil
 
 import distributed  # noqa: F401  (a test dependency: the sweeps run on it)
@@ -278,3 +279,98 @@ def test_one_progress_bar_and_no_dask_info_lines(cluster, tmp_path, capsys, capl
     assert not [r for r in caplog.records if r.name.startswith("distributed")
                 and r.levelno < logging.ERROR]
     assert logging.getLogger("distributed").level == logging.ERROR
+
+
+# -- an existing cluster, the timings ------------------------------------------------------
+def test_sweep_on_an_existing_cluster_through_a_client_left_open(cluster, speeds, tmp_path):
+    """The README's pattern for a cluster the user runs (a LocalCluster here, a SLURMCluster
+    of dask-jobqueue there): pass a Client; the sweep runs on its workers and leaves it open."""
+    from distributed import Client
+
+    with Client(cluster) as client:
+        res = sweep("case1", SETS, vary=["run.speed=30,44.4"], out=tmp_path, scheduler=client,
+                    progress=False)
+        assert client.status == "running"
+        assert client.submit(sum, [1, 2]).result() == 3   # still usable
+        pids = {str(pid) for pid in client.run(os.getpid).values()}
+    assert (res.n_ok, res.n_failed) == (2, 0)
+    # the same points as on the embedded cluster: the same numbers
+    for row, ref in zip(res.rows, [speeds.rows[0], speeds.rows[2]]):
+        assert row["run.speed"] == ref["run.speed"]
+        for name in METRICS:
+            assert row[name] == ref[name], name
+    assert res.timings["cluster start [s]"] == 0.0       # no cluster of its own
+    ran_on = {t["worker"].split(":")[-1] for t in res.timings["points"].values()}
+    assert ran_on and ran_on <= pids      # on the cluster's workers, not in this process
+    assert len(res.timings["points"]) == 2
+
+
+def test_timings_say_where_the_time_went_and_no_thread_is_left(speeds):
+    """SweepResult.timings: cluster start, each point's import, run, write and metrics;
+    the cluster's shutdown and the summary's imports ran in threads that have ended."""
+    import threading
+
+    t = speeds.timings
+    assert t["cluster start [s]"] > 0.0 and t["finish [s]"] > 0.0
+    assert t["total [s]"] >= t["cluster start [s]"] + t["finish [s]"]
+    assert set(t["points"]) == {r["point"] for r in speeds.rows}
+    for row in speeds.rows:
+        pt = t["points"][row["point"]]
+        assert pt["run [s]"] == row["wall time [s]"]
+        for key in ("import [s]", "simulate [s]", "write [s]", "metrics [s]", "total [s]"):
+            assert pt[key] >= 0.0, (key, pt)
+        assert pt["simulate [s]"] >= pt["run [s]"]
+        assert pt["total [s]"] >= pt["import [s]"] + pt["simulate [s]"] + pt["metrics [s]"]
+        assert 0.0 < pt["time loop cpu [s]"] <= pt["total [s]"] * 1.5   # CPU, not wall
+    # a worker imports the solver once: its later points find it loaded
+    by_worker: dict[str, list[dict]] = {}
+    for pt in sorted(t["points"].values(), key=lambda q: q["start"]):
+        by_worker.setdefault(pt["worker"], []).append(pt)
+    assert 1 <= len(by_worker) <= 2
+    for pts in by_worker.values():
+        assert all(q["import [s]"] < 0.05 for q in pts[1:]), pts
+    assert not [th for th in threading.enumerate() if th.name == "exutrack-sweep"]
+
+
+def _readme_block(marker: str) -> str:
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    blocks = [b.split("\n", 1)[1] for b in text.split("```python")[1:]]
+    blocks = [b.split("```", 1)[0] for b in blocks]
+    found = [b for b in blocks if marker in b]
+    assert len(found) == 1, f"one README python block with {marker!r}"
+    return found[0]
+
+
+@pytest.mark.filterwarnings("ignore:Port 8787 is already in use")   # the example's dashboard
+@pytest.mark.parametrize("kind", ["SLURMCluster", "PBSCluster"])
+def test_readme_dask_jobqueue_example_builds_single_threaded_worker_jobs(kind, monkeypatch,
+                                                                         tmp_path):
+    """The README's dask-jobqueue example, run as written against the real SLURMCluster (and
+    PBSCluster in its place) with no batch system: the job script starts single-threaded
+    workers, and the sweep gets a Client of that cluster.  Submitting jobs (scale) and the
+    sweep itself are stubbed: the sweep on a Client is the test above."""
+    dask_jobqueue = pytest.importorskip("dask_jobqueue")
+    import exutrack
+
+    code = _readme_block("dask_jobqueue")
+    if kind == "PBSCluster":
+        code = code.replace("SLURMCluster", "PBSCluster")
+    seen = {}
+    cls = getattr(dask_jobqueue, kind)
+    monkeypatch.setattr(cls, "scale", lambda self, *a, **k: seen.setdefault("scale", k))
+
+    def fake_sweep(scene, sets=(), **kwargs):
+        seen["script"] = kwargs["scheduler"].cluster.job_script()
+        seen["kwargs"] = kwargs
+        seen["scene"] = scene
+
+    monkeypatch.setattr(exutrack, "sweep", fake_sweep)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {"__name__": "__main__"})
+    script = seen["script"]
+    assert "--nthreads 1" in script, script          # Exudyn is not thread-safe
+    assert ("#SBATCH" if kind == "SLURMCluster" else "#PBS") in script
+    assert "activate" in script                       # the workers' environment
+    assert seen["scale"] and seen["scene"] and seen["kwargs"]["out"]
