@@ -1,8 +1,12 @@
 """Sweep scaling: the throughput of a 4-point case-1 sweep on 1 and 2 workers, and the
 per-point overhead against a case-1 point.
 
-    python bench/sweep_scaling.py [--workers 1,2] [--rounds 2] [--t-end 0.4]
-                                  [--vary run.speed=40:46:4] [--set key=value ...] [--cold]
+    python bench/sweep_scaling.py [--workers 1,2] [--rounds 2] [--t-end 0.52]
+                                  [--vary run.speed=38:44:4] [--set key=value ...] [--cold]
+
+Each point is a case-1 point: the case-1 track and vehicle for case 1's 0.52 s (28 889 steps,
+about 40 s on this machine), at one of 4 speeds (38-44 m/s, so the vehicle stays on the
+track for 0.52 s).
 
 Each measurement is a new Python process that calls ``exutrack.sweep`` as ``exutrack sweep``
 does (an embedded LocalCluster of ``N`` single-threaded worker processes, plots on, a new
@@ -155,10 +159,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default="case1")
     ap.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
-    ap.add_argument("--vary", default="run.speed=40:46:4",
-                    help="the sweep's axis (default: 4 speeds, 40-46 m/s)")
-    ap.add_argument("--t-end", type=float, default=0.4,
-                    help="run.t_end of each point [s] (0.4: 22 222 steps, ~30 s a point)")
+    ap.add_argument("--vary", default="run.speed=38:44:4",
+                    help="the sweep's axis (default: 4 speeds, 38-44 m/s)")
+    ap.add_argument("--t-end", type=float, default=0.52,
+                    help="run.t_end of each point [s] (0.52: case 1's 28 889 steps)")
     ap.add_argument("--workers", default="1,2", help="worker counts to compare")
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--cold", action="store_true", help="an empty numba cache every time")

@@ -384,13 +384,12 @@ class SweepResult:
 
     ``timings`` says where the wall time went [s]: ``"cluster start [s]"`` (the embedded
     LocalCluster up with its worker processes; 0 for a given scheduler),
-    ``"kernel warm-up [s]"`` (compiling the numerical kernels before dispatch, 0 when
-    numba's cache already holds them), ``"points"`` (per point run: ``worker``,
+    ``"points"`` (per point run: ``worker`` (``host:pid``),
     ``start`` (epoch seconds), ``import [s]`` (exutrack's solver and postprocessing in
     the worker, about 0 after its first point), ``simulate [s]``, of it ``run [s]``
     (model build, static start and time loop) and ``write [s]`` (guards, ``result.h5``),
     ``time loop cpu [s]``, ``metrics [s]``, ``total [s]``), ``"finish [s]"`` (summary and
-    plots) and ``"total [s]"`` (the whole call after validation).
+    plots, while the cluster closes) and ``"total [s]"`` (the whole call after validation).
     """
 
     out: Path
@@ -601,8 +600,7 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
     total = len(points)
     t_start = time.perf_counter()
     rows: dict[int, dict[str, Any]] = {}
-    timings: dict[str, Any] = {"cluster start [s]": 0.0, "kernel warm-up [s]": 0.0,
-                               "points": {}}
+    timings: dict[str, Any] = {"cluster start [s]": 0.0, "points": {}}
     counts = dict.fromkeys(STATUSES, 0)
     reused_count = 0
     bar = _progress_bar(total, progress)
