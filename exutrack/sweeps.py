@@ -651,6 +651,9 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
         _finish(out, keys, points, rows, reused_count, metrics, plots=False)
         _join(background)
         raise
+    except BaseException:
+        _join(background)
+        raise
     finally:
         if bar is not None:
             bar.close()

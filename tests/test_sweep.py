@@ -374,3 +374,29 @@ def test_readme_dask_jobqueue_example_builds_single_threaded_worker_jobs(kind, m
     assert ("#SBATCH" if kind == "SLURMCluster" else "#PBS") in script
     assert "activate" in script                       # the workers' environment
     assert seen["scale"] and seen["scene"] and seen["kwargs"]["out"]
+
+
+def test_interrupted_sweep_records_cancelled_points_and_closes_its_client(cluster, tmp_path,
+                                                                          monkeypatch):
+    """Ctrl-C after the first result: the rest are cancelled, summary.csv says so, and the
+    sweep's own client (closed in a thread) is closed before KeyboardInterrupt reaches us."""
+    import threading
+
+    real = distributed.as_completed
+    clients = []
+
+    def interrupted(futures):
+        clients.append(next(iter(futures)).client)
+        for i, fut in enumerate(real(futures)):
+            if i == 1:
+                raise KeyboardInterrupt
+            yield fut
+
+    monkeypatch.setattr(distributed, "as_completed", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        sweep("case1", SETS, vary=["run.speed=30,35,40"], out=tmp_path, scheduler=cluster,
+              progress=False)
+    status = [r["status"] for r in _read_csv(tmp_path / "summary.csv")]
+    assert status.count("ok") >= 1 and "cancelled" in status, status
+    assert clients[0].status == "closed"
+    assert not [th for th in threading.enumerate() if th.name == "exutrack-sweep"]
