@@ -189,7 +189,7 @@ def main() -> None:
                 over = sum(breakdown(m, ph, n_points).values())
                 print(f"{before}  round {r}, {n} worker(s): T {m['T']:6.1f} s, "
                       f"{60 * n_points / m['T']:.2f} points/min, point {t_point:.1f} s, "
-                      f"overhead/point {over:.2f} s ({100 * over / t_point:.1f} %)  "
+                      f"overhead/point {over:.2f} s ({100 * over / t_point:.1f} % of its point)  "
                       f"[{m['load_after']}]", flush=True)
     print(f"\n{args.scene} {' '.join(sets)}, --vary {args.vary} ({n_points} points), "
           f"{'empty' if args.cold else 'warm'} numba cache")
