@@ -40,6 +40,7 @@ import logging
 import math
 import os
 import re
+import socket
 import sys
 import threading
 import time
@@ -321,36 +322,53 @@ def run_point(p: Params, point_dir: str | os.PathLike) -> dict[str, Any]:
     the :func:`metric_names` of its wheels, ``failed`` (a
     :class:`~exutrack.errors.SolverFailure` or any other exception, its message in
     ``error``; the partial ``result.h5`` stays), or ``invalid`` (a ParameterError raised
-    while building the model).
+    while building the model).  ``row["timings"]`` says where the point's time went (see
+    :attr:`SweepResult.timings`).
     """
-    t0 = time.perf_counter()
+    t0, started = time.perf_counter(), time.time()
     row: dict[str, Any] = {"status": "ok", "error": "", "warnings": ""}
+    times: dict[str, Any] = {"worker": f"{socket.gethostname()}:{os.getpid()}",
+                             "start": started}
     n_wheels = n_wheels_of(p)
     metrics = dict.fromkeys(metric_names(n_wheels), math.nan)
     try:
         from .errors import SolverFailure
+        from .postprocess import metrics as _metrics  # noqa: F401 - timed with the imports
         from .solve import simulate
 
+        times["import [s]"] = time.perf_counter() - t0   # ~0 after a worker's first point
         with _EXUDYN_LOCK, warnings.catch_warnings():   # one run per process at a time
             warnings.simplefilter("ignore", ParameterWarning)   # recorded when built
             warnings.simplefilter("ignore", PlausibilityWarning)   # in the 'warnings' column
+            t1 = time.perf_counter()
             try:
                 result = simulate(p, out=point_dir)
             except SolverFailure as exc:
                 row.update(status="failed", error=str(exc) or type(exc).__name__)
                 result = exc.result
-            else:
+            times["simulate [s]"] = time.perf_counter() - t1
+            if row["status"] == "ok":
+                t2 = time.perf_counter()
                 metrics = key_metrics(result, n_wheels)
+                times["metrics [s]"] = time.perf_counter() - t2
             if result is not None:
                 row["warnings"] = str(result.attrs.get("warnings", "")).replace("\n", "; ")
                 if "wall_time" in result.attrs:
                     row["wall time [s]"] = float(result.attrs["wall_time"])
+                    # simulate's wall time after the run's own clock stopped: the guards and
+                    # writing result.h5
+                    times["run [s]"] = row["wall time [s]"]
+                    times["time loop cpu [s]"] = float(result.attrs.get("step_cpu_time",
+                                                                        math.nan))
+                    times["write [s]"] = times["simulate [s]"] - row["wall time [s]"]
     except ParameterError as exc:
         row.update(status="invalid", error=str(exc))
     except Exception as exc:  # noqa: BLE001 - a sweep records every failure and goes on
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     row.setdefault("wall time [s]", time.perf_counter() - t0)
+    times["total [s]"] = time.perf_counter() - t0
     row.update(metrics)
+    row["timings"] = times
     return row
 
 
@@ -363,6 +381,15 @@ class SweepResult:
     counts: ``n_ok`` (complete runs, reused ones included), ``n_failed``,
     ``n_invalid``, ``n_skipped`` (complete runs reused from an earlier sweep).
     ``metrics`` are the metric columns: every wheel of the longest train of the grid.
+
+    ``timings`` says where the wall time went [s]: ``"cluster start [s]"`` (the embedded
+    LocalCluster up with its worker processes; 0 for a given scheduler),
+    ``"points"`` (per point run: ``worker`` (``host:pid``),
+    ``start`` (epoch seconds), ``import [s]`` (exutrack's solver and postprocessing in
+    the worker, about 0 after its first point), ``simulate [s]``, of it ``run [s]``
+    (model build, static start and time loop) and ``write [s]`` (guards, ``result.h5``),
+    ``time loop cpu [s]``, ``metrics [s]``, ``total [s]``), ``"finish [s]"`` (summary and
+    plots, while the cluster closes) and ``"total [s]"`` (the whole call after validation).
     """
 
     out: Path
@@ -376,6 +403,7 @@ class SweepResult:
     files: list[Path] = field(default_factory=list)
     figures: list[Path] = field(default_factory=list)
     metrics: tuple[str, ...] = field(default_factory=lambda: metric_names(4))
+    timings: dict[str, Any] = field(default_factory=dict)
 
     @property
     def n_points(self) -> int:
@@ -570,7 +598,9 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
                   cluster_options, progress: bool, plots: bool, verbose: bool) -> SweepResult:
     """Reuse, submit and record the points of a validated grid into ``out``."""
     total = len(points)
+    t_start = time.perf_counter()
     rows: dict[int, dict[str, Any]] = {}
+    timings: dict[str, Any] = {"cluster start [s]": 0.0, "points": {}}
     counts = dict.fromkeys(STATUSES, 0)
     reused_count = 0
     bar = _progress_bar(total, progress)
@@ -583,6 +613,8 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
                           "wall time [s]": row.get("wall time [s]", math.nan),
                           "warnings": "; ".join(notes),
                           **{m: row.get(m, math.nan) for m in metrics}}
+        if "timings" in row:
+            timings["points"][pt.name] = row["timings"]
         counts[row["status"]] += 1
         reused_count += reused
         if row["status"] != "ok":
@@ -595,6 +627,7 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
             bar.update(1)
 
     todo: list[tuple[SweepPoint, Path]] = []
+    background: list[threading.Thread] = []   # the cluster's shutdown, the finish's imports
     try:
         for pt in points:
             if pt.params is None:
@@ -609,17 +642,30 @@ def _sweep_points(scene: str, out: Path, keys: list[str], points: list[SweepPoin
             else:
                 todo.append((pt, point_dir))
         if todo:
-            _run_on_cluster(todo, scheduler, workers, cluster_options, done, verbose)
+            _run_on_cluster(todo, scheduler, workers, cluster_options, done, verbose,
+                            timings, background)
     except KeyboardInterrupt:
         for pt in points:
             if pt.index not in rows:
                 done(pt, {"status": "cancelled", "error": "interrupted"})
         _finish(out, keys, points, rows, reused_count, metrics, plots=False)
+        _join(background)
+        raise
+    except BaseException:
+        _join(background)
         raise
     finally:
         if bar is not None:
             bar.close()
-    return _finish(out, keys, points, rows, reused_count, metrics, plots=plots)
+    t_finish = time.perf_counter()
+    try:
+        res = _finish(out, keys, points, rows, reused_count, metrics, plots=plots)
+    finally:
+        _join(background)     # the cluster closes while the summary and plots are written
+    timings["finish [s]"] = time.perf_counter() - t_finish
+    timings["total [s]"] = time.perf_counter() - t_start
+    res.timings = timings
+    return res
 
 
 def _reused_row(path: Path, toml: str, n_wheels: int) -> dict[str, Any] | None:
@@ -642,12 +688,52 @@ def _reused_row(path: Path, toml: str, n_wheels: int) -> dict[str, Any] | None:
         return None
 
 
+def _in_background(fn, *args) -> threading.Thread:
+    thread = threading.Thread(target=fn, args=args, daemon=True, name="exutrack-sweep")
+    thread.start()
+    return thread
+
+
+def _join(threads: list[threading.Thread]) -> None:
+    for thread in threads:
+        thread.join()
+    threads.clear()
+
+
+def _import_finish_modules() -> None:
+    """Import what the summary and the plots need (matplotlib, exutrack.postprocess with
+    scipy.signal, pandas, pyarrow: about 2 s) while the points run, not after the last one
+    with every worker idle."""
+    try:
+        import pandas  # noqa: F401
+        import pyarrow  # noqa: F401
+
+        from .postprocess import sweep_plots  # noqa: F401
+    except Exception as exc:  # noqa: BLE001 - only a head start: _finish imports them again
+        log.debug("background import for the summary: %s", exc)
+
+
+def _close(things: list) -> None:
+    for thing in things:
+        try:
+            thing.close()
+        except Exception as exc:  # noqa: BLE001 - the sweep's results are in by now
+            log.warning("closing %s: %s", type(thing).__name__, exc)
+
+
 def _run_on_cluster(todo: list[tuple[SweepPoint, Path]], scheduler, workers: int | None,
-                    cluster_options: Mapping[str, Any] | None, done, verbose: bool) -> None:
-    """Submit the points; ``done(point, row)`` as each completes."""
+                    cluster_options: Mapping[str, Any] | None, done, verbose: bool,
+                    timings: dict[str, Any], background: list[threading.Thread]) -> None:
+    """Submit the points; ``done(point, row)`` as each completes; the cluster's start
+    time into ``timings``.  Appends to ``background`` the threads the caller joins: the
+    imports of the summary's modules while the points run, and the closing of the client
+    and of an embedded cluster after the last point (while the summary is written)."""
     from distributed import as_completed
 
+    t0 = time.perf_counter()
     client, to_close = _open_client(scheduler, workers, cluster_options, len(todo), verbose)
+    if to_close and to_close[-1] is not client:    # an embedded LocalCluster
+        timings["cluster start [s]"] = time.perf_counter() - t0
     futures = {}
     try:
         stamp = time.time_ns()
@@ -655,6 +741,7 @@ def _run_on_cluster(todo: list[tuple[SweepPoint, Path]], scheduler, workers: int
             fut = client.submit(run_point, pt.params, str(point_dir), pure=False,
                                 key=f"exutrack-sweep-{stamp}-{pt.name}")
             futures[fut] = pt
+        background.append(_in_background(_import_finish_modules))
         for fut in as_completed(futures):
             try:
                 row = fut.result()
@@ -665,8 +752,8 @@ def _run_on_cluster(todo: list[tuple[SweepPoint, Path]], scheduler, workers: int
         pending = [f for f in futures if not f.done()]
         if pending:
             client.cancel(pending)
-        for thing in to_close:
-            thing.close()
+        if to_close:
+            background.append(_in_background(_close, to_close))
 
 
 def _write_point_toml(path: Path, pt: SweepPoint, scene: str) -> None:
