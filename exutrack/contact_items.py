@@ -129,8 +129,7 @@ class WheelRailContact:
         x, element, shape, shape_dx, compliance, eta, slope = self.geometry.at(t)
         residual = None
         if self._project is not None:
-            residual = self.rail.residual_flexibility(element, shape)
-            shape, shape_dx = self._project(element, shape), self._project(element, shape_dx)
+            shape, shape_dx, residual = self.rail.geometry(element, shape, shape_dx)
             element = self._no_element   # every wheel loads all the rail's coordinates
         s.set_geometry(x, shape, shape_dx, compliance, eta, slope, self._eta_scale, residual)
         switched = np.nonzero(element != s.element)[0]

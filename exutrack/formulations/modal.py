@@ -272,22 +272,32 @@ class ModalRailItems(RailItems):
         """Modal shape functions (n_wheels, n_modes) of element shape functions (n_wheels, 4)."""
         return project(self.basis.phi, self.dofs, element, shape)
 
-    def residual_flexibility(self, element: np.ndarray, shape: np.ndarray) -> np.ndarray:
-        """r(x_j) of each wheel from its element and shape functions (n_wheels, 4) [m/N]."""
-        out = np.zeros(len(element))
-        residual_at(self.basis.residual, element, shape, out)
-        return out
-
     def take_loads(self, state) -> None:
         """The contact's rail loads (``state.nodal``: -F_j Phi(x_j)) become the object's
         force vector, each time :meth:`push_loads` is called."""
         self._loads["state"] = state
 
     def push_loads(self, mbs) -> None:
-        """Set the object's force vector to the sum of the wheels' modal loads [N] (a force
-        user function would cost ten times as much: it converts q and q_t each call)."""
-        mbs.SetObjectParameter(self.elements[0], "forceVector",
-                               self._loads["state"].nodal.sum(axis=0))
+        """Set the object's force vector to the wheels' modal loads -sum_j F_j Phi(x_j) [N]
+        (a force user function would cost ten times as much: it converts q and q_t each
+        call)."""
+        state = self._loads["state"]
+        vector = self._loads.setdefault("vector", np.zeros(self.basis.n_modes))
+        np.dot(state.force, state.N, out=vector)
+        np.negative(vector, out=vector)
+        mbs.SetObjectParameter(self.elements[0], "forceVector", vector)
+
+    def geometry(self, element: np.ndarray, shape: np.ndarray, shape_dx: np.ndarray):
+        """(Phi(x_j), dPhi/dx(x_j), r(x_j)) of every wheel from its element's shape functions
+        and their slopes (n_wheels, 4), in one compiled call (buffers reused step to step)."""
+        n_w = len(element)
+        if "geometry" not in self._loads or self._loads["geometry"][2].shape[0] != n_w:
+            self._loads["geometry"] = (np.zeros((n_w, self.basis.n_modes)),
+                                       np.zeros((n_w, self.basis.n_modes)), np.zeros(n_w))
+        out = self._loads["geometry"]
+        modal_geometry(self.basis.phi, self.dofs, self.basis.residual, element, shape,
+                       shape_dx, *out)
+        return out
 
 
 def _project(phi, dofs, element, shape):
@@ -304,6 +314,26 @@ def _project(phi, dofs, element, shape):
 
 
 project = compiled(_project)
+
+
+def _modal_geometry(phi, dofs, residual, element, shape, shape_dx, out, out_dx, out_r):
+    """The modal shape functions and slopes of every wheel (as :func:`project`) and its
+    truncated modes' flexibility (as :func:`residual_at`), into the out arrays."""
+    nw, nm = shape.shape[0], phi.shape[1]
+    for j in range(nw):
+        for i in range(nm):
+            out[j, i] = 0.0
+            out_dx[j, i] = 0.0
+        for k in range(shape.shape[1]):
+            c, cx = shape[j, k], shape_dx[j, k]
+            row = dofs[element[j], k]
+            for i in range(nm):
+                out[j, i] += c * phi[row, i]
+                out_dx[j, i] += cx * phi[row, i]
+    residual_at(residual, element, shape, out_r)
+
+
+modal_geometry = compiled(_modal_geometry)
 
 
 def interpolation(layout: TrackLayout, x: np.ndarray, cubic: bool = True,
@@ -502,9 +532,8 @@ class Condensation:
         if t == self.accepted_time:
             return   # the same step again
         self.accepted_time = t
-        self.refresh(solver)
-        u = contact.residual * contact.force
-        self.u_t = residual_rate(u, self.u, self.u_t, self.rate_factor, self.rate_memory)
+        u = contact.residual * contact.force   # with the factors of the step's correct()
+        self.u_t = _residual_rate(u, self.u, self.u_t, self.rate_factor, self.rate_memory)
         self.u = u
 
 
@@ -552,17 +581,21 @@ def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, 
             for p in range(inv_ptr[i], inv_ptr[i + 1]):
                 acc += inv_val[p] * shape[m, inv_col[p]]
             u[m, i] = acc
+    g = np.zeros((nw, nw))    # Phi(x_j) . u_m, summed over the modes in order; the mode
+    gx = np.zeros((nw, nw))   # loop outside, so that no sum waits on the one before it
+    for i in range(nm):
+        for j in range(nw):
+            sj = shape[j, i]
+            sxj = shape_dx[j, i]
+            for m in range(nw):
+                g[j, m] += sj * u[m, i]
+                gx[j, m] += sxj * u[m, i]
     c = np.zeros((nw, nw))
     cx = np.zeros((nw, nw))
     for j in range(nw):
         for m in range(nw):
-            g = 0.0
-            gx = 0.0
-            for i in range(nm):
-                g += shape[j, i] * u[m, i]
-                gx += shape_dx[j, i] * u[m, i]
-            c[j, m] = s * (g + jv_inv[wheel_row[j], wheel_row[m]])
-            cx[j, m] = s * gx
+            c[j, m] = s * (g[j, m] + jv_inv[wheel_row[j], wheel_row[m]])
+            cx[j, m] = s * gx[j, m]
     cr = rate_matrix(c, cx, gamma_prime, speed)
     for j in range(nw):   # the truncated modes' deflection r F, in series with Hertz
         c[j, j] += residual[j]
@@ -592,7 +625,7 @@ def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, 
             nodal[j, i] = -force[j] * shape[j, i]
 
 
-def residual_rate(u, u_prev, u_t_prev, rate_factor, rate_memory):
+def _residual_rate(u, u_prev, u_t_prev, rate_factor, rate_memory):
     """The rate of the truncated modes' deflection u at the step's end [m/s], by the
     integrator's velocity rule (gamma): (u - u_prev) / (gamma h) - (1 - gamma)/gamma u_t_prev."""
     return (u - u_prev) * rate_factor - rate_memory * u_t_prev
@@ -608,6 +641,6 @@ def _residual_at(residual, element, shape, out):
         out[j] = acc
 
 
-residual_rate = compiled(residual_rate)
+residual_rate = compiled(_residual_rate)
 residual_at = compiled(_residual_at)
 modal_update = compiled(_modal_update)
