@@ -12,6 +12,7 @@ import exudyn as exu
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from . import stream as streams
 from .condensation import Condensation
 from .errors import Interrupted, SolverFailure
 from .guards import Guards, issue
@@ -19,7 +20,6 @@ from .kernels import announce_compilation, compiled
 from .model import Model, build_model
 from .params import Params, shortest_wavelength, to_toml
 from .result import Result
-from . import stream as streams
 from .support_forces import SupportForces
 from .version import provenance
 from .window import Window
