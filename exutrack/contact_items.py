@@ -29,7 +29,7 @@ from contextlib import contextmanager
 
 import exudyn as exu
 import numpy as np
-from exudyn.itemInterface import LoadCoordinate, MarkerNodeCoordinate
+from exudyn.itemInterface import LoadCoordinate, MarkerNodeCoordinate, ObjectGenericODE2
 
 from .contact import ContactGeometry, ContactState
 from .rail import RailItems
@@ -57,11 +57,16 @@ class WheelRailContact:
         self._project = getattr(rail, "project", None)
         self._no_element = np.zeros(state.n_wheels, dtype=np.int64)
         cache, n = state.cache, state.n_wheels
-        for j in range(n):
+        #: a rail that takes its loads as one vector: the wheels' too, on one object of zero
+        #: matrices over the wheel nodes (no Python call per load and residual)
+        self._wheel_loads = None
+        if self._project is not None:
+            self._wheel_loads = mbs.AddObject(ObjectGenericODE2(
+                nodeNumbers=list(wheel_nodes), massMatrix=_zeros(n), stiffnessMatrix=_zeros(n),
+                forceVector=[0.0] * n, jacobianUserFunction=lambda *args: _EMPTY))
+        for j in range(n if self._project is None else 0):
             mbs.AddLoad(LoadCoordinate(markerNumber=wheel_markers[j],
                                        loadUserFunction=_reader(cache, j)))
-            if self._project is not None:
-                continue
             row = []
             for k, (node, coordinate) in enumerate(rail.element_dofs(0)):
                 m = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
@@ -166,12 +171,11 @@ class WheelRailContact:
         if self.condensation is None:
             self.evaluate()
             return
-        if iteration == 0:
-            s.nodal[:] = -s.force[:, None] * s.N
-        else:
+        if iteration > 0:
             self.condensation.correct(self.solver, s)
-        if self._push is not None:
-            self._push(self.mbs)
+        elif self._push is None:   # a rail that takes one vector makes it from the forces
+            s.nodal[:] = -s.force[:, None] * s.N
+        self.push_loads()
 
     def accept_step(self) -> None:
         """A step has converged: a condensation that keeps a history takes it."""
@@ -185,8 +189,14 @@ class WheelRailContact:
         speed = 0.0 if self._static_time is not None else self.state.speed   # statics: at rest
         self.state.evaluate(sd.GetODE2Coordinates(copy=False),
                             sd.GetODE2Coordinates_t(copy=False), speed)
+        self.push_loads()
+
+    def push_loads(self) -> None:
+        """Hand the state's forces to a rail that takes its loads (and the wheels') as one
+        vector each; the load user functions of the others read the cache themselves."""
         if self._push is not None:
             self._push(self.mbs)
+            self.mbs.SetObjectParameter(self._wheel_loads, "forceVector", self.state.force)
 
     def jacobian(self, mbs, t, factor_ode2, factor_ode2_t, factor_ode1):
         """Contact tangent for Exudyn's Newton matrix (RHS convention).
@@ -220,6 +230,16 @@ class WheelRailContact:
         else:
             mc.Initialize(self.n_ode2, self.n_ode2, useDenseMatrix=False)
         return mc
+
+
+def _zeros(n: int) -> exu.MatrixContainer:
+    """An n x n sparse matrix of zeros."""
+    mc = exu.MatrixContainer()
+    mc.Initialize(n, n, useDenseMatrix=False)
+    return mc
+
+
+_EMPTY = _zeros(0)   #: the wheel-load object's Jacobian: none (its force vector is set)
 
 
 def _reader(cache: np.ndarray, i: int):

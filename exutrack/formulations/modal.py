@@ -273,16 +273,17 @@ class ModalRailItems(RailItems):
         return project(self.basis.phi, self.dofs, element, shape)
 
     def take_loads(self, state) -> None:
-        """The contact's rail loads (``state.nodal``: -F_j Phi(x_j)) become the object's
-        force vector, each time :meth:`push_loads` is called."""
+        """The contact's rail loads -sum_j F_j Phi(x_j) (``state.force``, ``state.N``) become
+        the object's force vector, each time :meth:`push_loads` is called."""
         self._loads["state"] = state
 
     def push_loads(self, mbs) -> None:
         """Set the object's force vector to the wheels' modal loads -sum_j F_j Phi(x_j) [N]
         (a force user function would cost ten times as much: it converts q and q_t each
         call)."""
-        state = self._loads["state"]
-        vector = self._loads.setdefault("vector", np.zeros(self.basis.n_modes))
+        state, vector = self._loads["state"], self._loads.get("vector")
+        if vector is None:
+            vector = self._loads["vector"] = np.zeros(self.basis.n_modes)
         np.dot(state.force, state.N, out=vector)
         np.negative(vector, out=vector)
         mbs.SetObjectParameter(self.elements[0], "forceVector", vector)
@@ -523,7 +524,7 @@ class Condensation:
             contact.ch, contact.speed, contact.residual, self.u, self.u_t, self.rate_factor,
             self.rate_memory, self.inv_ptr, self.inv_col, self.inv_val, self.jv_inv,
             self.vehicle_index, self.wheel_row, self.s, self.gamma_prime, self.beta_prime,
-            contact.force, contact.delta, contact.nodal)
+            contact.force, contact.delta)
 
     def accept(self, solver, contact) -> None:
         """A step has converged: its truncated-mode deflections r F and their rates become
@@ -562,7 +563,7 @@ def block_inverse(j: sp.csr_matrix, groups: list[np.ndarray]) -> sp.csr_matrix:
 def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, ch, speed,
                   residual, u_prev, u_t_prev, rate_factor, rate_memory, inv_ptr, inv_col,
                   inv_val, jv_inv, vehicle_index, wheel_row, s, gamma_prime, beta_prime, force,
-                  delta, nodal):
+                  delta):
     """The condensed contact update with the modes' block-diagonal J^-1 (CSR) and the
     vehicles' dense one, and the truncated modes' deflection u = r F under each wheel with
     its rate (see :class:`Condensation`)."""
@@ -621,8 +622,6 @@ def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, 
     for j in range(nw):
         force[j] = max(f[j], 0.0)
         delta[j] = d[j]
-        for i in range(nm):
-            nodal[j, i] = -force[j] * shape[j, i]
 
 
 def _residual_rate(u, u_prev, u_t_prev, rate_factor, rate_memory):
