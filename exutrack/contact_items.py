@@ -47,6 +47,8 @@ class WheelRailContact:
         self.solver = None         #: the running Exudyn solver, to request Jacobian updates
         self.condensation = None   #: a :class:`~exutrack.condensation.Condensation` while it runs
         self._static_time: float | None = None
+        #: the exception of the last user function that failed (Exudyn's message omits it)
+        self.callback_error: str | None = None
         self._eta_scale = 1.0
         self._markers = []
         width = len(rail.element_dofs(0))
@@ -109,10 +111,23 @@ class WheelRailContact:
         mbs, s = self.mbs, self.state
         s.iw[:] = [mbs.systemData.GetNodeLTGODE2(n)[0] for n in self.wheel_nodes]
         self.n_ode2 = len(mbs.systemData.GetODE2Coordinates())
-        mbs.SetPreStepUserFunction(lambda mbs, t: self.move_to(t) or True)
-        mbs.SetPreNewtonResidualUserFunction(lambda mbs, t, it, dit: self.before_residual(it))
+        mbs.SetPreStepUserFunction(self._reporting(lambda mbs, t: self.move_to(t) or True,
+                                                   "moving the contact points"))
+        mbs.SetPreNewtonResidualUserFunction(self._reporting(
+            lambda mbs, t, it, dit: self.before_residual(it), "the contact forces"))
         self.move_to(0.0)
         self.evaluate()
+
+    def _reporting(self, fn, what: str):
+        """``fn`` as an Exudyn user function that keeps its exception (Exudyn reports only
+        "check your Python code!") in :attr:`callback_error`, then raises it."""
+        def call(*args):
+            try:
+                return fn(*args)
+            except Exception as exc:
+                self.callback_error = f"{type(exc).__name__} in {what}: {exc}"
+                raise
+        return call
 
     @contextmanager
     def static(self, eta_scale: float = 1.0):

@@ -88,22 +88,23 @@ def solve_static(model: Model, ss: exu.SimulationSettings) -> None:
     mbs.SetSystemJacobianUserFunction(contact.jacobian)
     with contact.static(eta_scale=0.0):
         sd.SetODE2Coordinates(initial_guess(model), initial)
-        _static(mbs, ss)
+        _static(mbs, ss, contact)
     with contact.static():
         if np.any(contact.eta):
             sd.SetODE2Coordinates(lifted(model, np.array(sd.GetODE2Coordinates(initial)),
                                          contact.eta), initial)
-            _static(mbs, ss)
+            _static(mbs, ss, contact)
 
 
-def _static(mbs: exu.MainSystem, ss: exu.SimulationSettings) -> None:
+def _static(mbs: exu.MainSystem, ss: exu.SimulationSettings, contact) -> None:
     """Exudyn's static solve, its console output off (a failure is reported by us)."""
     exu.SetWriteToConsole(False)
     try:
         ok = exu.SolveStatic(mbs, ss, updateInitialValues=True)
     except Exception as exc:  # Exudyn raises its own SolverError
+        reason = contact.callback_error or exc   # a user function's own exception
         raise SolverFailure(f"static equilibrium under the vehicle weight did not converge: "
-                            f"{exc}. Likely cause: a support or contact value far out of "
+                            f"{reason}. Likely cause: a support or contact value far out of "
                             "range") from None
     finally:
         exu.SetWriteToConsole(True)
@@ -453,6 +454,8 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
                 error = "Newton's method did not converge, even with reduced steps"
         except Exception as exc:  # Exudyn's SolverError, or an error in a user function
             error = str(exc).strip().splitlines()[-1] if str(exc).strip() else type(exc).__name__
+            if model.contact.callback_error:   # the user function's own exception
+                error = model.contact.callback_error
         finally:
             loop_cpu = time.process_time() - loop0
             model.contact.solver = None

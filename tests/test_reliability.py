@@ -138,6 +138,25 @@ def test_a_diverging_run_stops_with_a_reason_and_a_readable_partial_file(tmp_pat
     assert np.all(np.isfinite(r.contact_force))
 
 
+def test_an_error_in_a_user_function_is_named_in_the_failure(monkeypatch):
+    """Exudyn reports a failed Python user function as "check your Python code!" only: the
+    failure names the exception and the stage instead (the samples before it are kept)."""
+    from exutrack import contact_items
+
+    move_to = contact_items.WheelRailContact.move_to
+
+    def failing(self, t):
+        if self.solver is not None and t > 0.002:   # in the time loop
+            raise FloatingPointError("a NaN in the geometry")
+        return move_to(self, t)
+    monkeypatch.setattr(contact_items.WheelRailContact, "move_to", failing)
+    with pytest.raises(SolverFailure) as err:
+        simulate(short_case1(t_end=0.004))
+    assert ("FloatingPointError in moving the contact points: a NaN in the geometry"
+            in str(err.value))
+    assert 0.0019 < err.value.result.time[-1] <= 0.002
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_mid_run_leaves_a_readable_partial_file(tmp_path, signum):
     out = tmp_path / "run"
