@@ -84,6 +84,7 @@ def _oscillators(shift_at: int | None, perm: np.ndarray, newmark: bool) -> np.nd
     window.incoming = np.zeros(len(perm), bool)
     window.held = np.array([], np.int64)
     window.newmark = newmark
+    window.values = None   # a uniform track: no support values to carry
     window.model = type("M", (), {"mbs": mbs})()
     window.geometry = type("G", (), {"shifts": 0})()
     history = []
