@@ -271,15 +271,20 @@ def condensed_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh, kh, ch,
             for e in range(n_support[slot]):
                 i = support[slot, e]
                 z = scale * columns[slot, i]
-                gi = space[i]
-                q[gi] -= z
-                v[gi] -= gamma_prime * z
-                a[gi] -= beta_prime * z
+                move_coordinate(q, v, a, space[i], z, gamma_prime, beta_prime)
     for j in range(nw):
         force[j] = max(f[j], 0.0)
         delta[j] = d[j]
         for k in range(width):
             nodal[j, k] = -force[j] * shape[j, k]
+
+
+def move_coordinate(q, v, a, i, z, gamma_prime, beta_prime):
+    """Coordinate i of the update moved by -z: its velocity by gamma' z, its acceleration by
+    beta' z (in place)."""
+    q[i] -= z
+    v[i] -= gamma_prime * z
+    a[i] -= beta_prime * z
 
 
 def rate_matrix(c, cx, gamma_prime, speed):
@@ -322,6 +327,7 @@ def contact_forces(d0a, rate_a, c, cr, force, kh, ckh, ch):
     return f, d
 
 
+move_coordinate = compiled(move_coordinate)
 rate_matrix = compiled(rate_matrix)
 contact_forces = compiled(contact_forces)
 condensed_update = compiled(condensed_update)

@@ -73,7 +73,13 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
 
-from ..condensation import contact_forces, rate_matrix, step_factors, vehicle_matrices
+from ..condensation import (
+    contact_forces,
+    move_coordinate,
+    rate_matrix,
+    step_factors,
+    vehicle_matrices,
+)
 from ..contact import approach_and_rate
 from ..kernels import compiled
 from ..layout import TrackLayout
@@ -607,18 +613,12 @@ def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, 
         z = 0.0
         for m in range(nw):
             z += s * u[m, i] * df[m]
-        gi = idx[0, i]
-        q[gi] -= z
-        v[gi] -= gamma_prime * z
-        a[gi] -= beta_prime * z
+        move_coordinate(q, v, a, idx[0, i], z, gamma_prime, beta_prime)
     for r in range(vehicle_index.shape[0]):   # ... and the vehicles (-1 on each wheel)
         z = 0.0
         for m in range(nw):
             z -= s * jv_inv[r, wheel_row[m]] * df[m]
-        gi = vehicle_index[r]
-        q[gi] -= z
-        v[gi] -= gamma_prime * z
-        a[gi] -= beta_prime * z
+        move_coordinate(q, v, a, vehicle_index[r], z, gamma_prime, beta_prime)
     for j in range(nw):
         force[j] = max(f[j], 0.0)
         delta[j] = d[j]
