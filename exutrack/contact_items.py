@@ -14,7 +14,9 @@ How it runs inside Exudyn:
   the wheels (+F) and to the rail nodes (-F N, consistent nodal loads); a rail
   whose coordinates are not its elements' (the modal rail: it has ``project`` and
   ``push_loads``) gets the elements' shape functions projected onto its own
-  coordinates and takes its loads as one vector instead;
+  coordinates and takes its loads as one vector instead, and the wheels' loads go
+  to one object of zero matrices over the wheel nodes as its force vector (set, like
+  the rail's, after each evaluation: no Python call per load and residual);
 * a system-Jacobian function adds the contact tangent (stiffness, and the
   contact damping's ch gamma/(beta h), which would otherwise rival the rail's
   own iteration stiffness) whenever Exudyn computes its Newton matrix.
