@@ -18,7 +18,8 @@ the shift's: the largest samples fall with the front wheel at x mod 0.65 m = 0.0
 (the pad zone's edge, pad.length / 2 = 0.085 m) or on the sleeper centre, 168-229 steps after
 a shift (433 steps per bay), not at the shift.  They are the contact's sensitivity at the
 pad-zone edges to the small difference of the track state (median 3e-5 of the force)
-that the window's ends leave, present with either contact treatment.
+that the window's ends leave, present with either contact treatment.  (Over longer runs
+the window without the condensed contact breaks down within 1.2 s, so it is refused now.)
 """
 
 from __future__ import annotations
@@ -194,6 +195,7 @@ def test_window_beam_rail():
     ({"run.track_self_weight": True}, "run.track_self_weight"),
     ({"output.sleeper_forces": True}, "output.sleeper_forces"),
     ({"solver.spectral_radius": 0.0}, "solver.spectral_radius"),
+    ({"solver.contact_condensation": False}, "solver.contact_condensation"),
     ({"rail.formulation": "beam", "track.zones": [ZONE]}, "track.zones"),
     ({"track.zones": [{**ZONE, "spacing": 0.6}]}, "track.zones[0].spacing"),
     ({"track.zones": [{**ZONE, "gap": 1e-3}]}, "track.zones[0].gap"),
