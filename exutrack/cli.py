@@ -450,7 +450,9 @@ def summary(result, scene: str, out: Path, figures) -> str:
     solver = "contact condensed, " if a.get("contact_condensation") else ""
     lines.append(f"  wall time {a.get('wall_time', 0):.1f} s "
                  f"({1e3 * a.get('wall_time', 0) / n:.3f} ms per step; {solver}"
-                 f"{newton:.2f} Newton iterations per step)")
+                 f"{newton:.2f} Newton iterations per step"
+                 + (f"; {a['step_reductions']} steps reduced" if a.get("step_reductions") else "")
+                 + ")")
     return "\n".join(lines)
 
 

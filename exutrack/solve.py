@@ -13,6 +13,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from . import stream as streams
+from . import time_grid
 from .condensation import Condensation
 from .errors import Interrupted, SolverFailure
 from .guards import Guards, issue
@@ -35,6 +36,7 @@ def solver_settings(p: Params, n_steps: int) -> exu.SimulationSettings:
     ti.numberOfSteps = n_steps
     ti.endTime = n_steps * p.run.dt
     ti.verboseMode = 0
+    ti.adaptiveStepRecoverySteps = time_grid.NEVER   # TimeGrid brings the steps back
     ti.newton.useModifiedNewton = True
     ti.newton.relativeTolerance = p.solver.rel_tol
     ti.newton.absoluteTolerance = p.solver.abs_tol
@@ -440,10 +442,11 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
                    p.solver.max_contact_force, progress, guards, stream)
     rec.record(0.0)
     rec.snapshot(0.0)
-    model.mbs.SetPostStepUserFunction(rec if window is None else window.post_step(rec))
+    solver, grid = exu.MainSolverImplicitSecondOrder(), time_grid.TimeGrid(p.run.dt)
+    model.mbs.SetPostStepUserFunction(on_grid(grid, solver,
+                                              rec if window is None else window.post_step(rec)))
     error = None
     with stop_on_signals(rec):   # a signal while the result is written waits for the file
-        solver = exu.MainSolverImplicitSecondOrder()
         model.mbs.sys["dynamicSolver"] = solver
         model.contact.solver = solver
         loop0 = time.process_time()
@@ -462,7 +465,8 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
             model.contact.condensation = None
         stopped_by_signal = rec.stop_requested
         result = _finish(model, rec, solver, error, loop_cpu, wall0, cpu0, out, scene,
-                         window.attrs() if window is not None else None)
+                         {"step_reductions": grid.reductions,
+                          **(window.attrs() if window is not None else {})})
     if stopped_by_signal or rec.stop_requested:
         message = result.attrs["failure"] or (
             "interrupted while writing the result; result.h5 holds the complete run")
@@ -471,6 +475,14 @@ def run_dynamic(model: Model, ss: exu.SimulationSettings, out: str | Path | None
         raise SolverFailure(result.attrs["failure"], result)
     issue(result.attrs["warnings"].splitlines())
     return result
+
+
+def on_grid(grid: time_grid.TimeGrid, solver, post):
+    """The post-step function ``post`` after the next step's size is set by ``grid``."""
+    def post_step(mbs, t: float) -> bool:
+        grid(solver, t)
+        return post(mbs, t)
+    return post_step
 
 
 def _finish(model: Model, rec: Recorder, solver, error: str | None, loop_cpu: float,

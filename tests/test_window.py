@@ -18,8 +18,7 @@ the shift's: the largest samples fall with the front wheel at x mod 0.65 m = 0.0
 (the pad zone's edge, pad.length / 2 = 0.085 m) or on the sleeper centre, 168-229 steps after
 a shift (433 steps per bay), not at the shift.  They are the contact's sensitivity at the
 pad-zone edges to the small difference of the track state (median 3e-5 of the force)
-that the window's ends leave, present with either contact treatment.  (Over longer runs
-the window without the condensed contact breaks down within 1.2 s, so it is refused now.)
+that the window's ends leave, present with either contact treatment.
 """
 
 from __future__ import annotations
@@ -114,9 +113,11 @@ def test_shift_carries_the_integrator_state(newmark):
 
 
 # -- the window against a full-length track ----------------------------------------------------
-def _window_and_full(n_sleepers: int, t_end: float):
-    pw = _params(**{"run.window": True, "track.n_sleepers": n_sleepers, "run.t_end": t_end})
-    pf = _params(**{"track.n_sleepers": full_length_sleepers(pw), "run.t_end": t_end})
+def _window_and_full(n_sleepers: int, t_end: float, **changes):
+    pw = _params(**{"run.window": True, "track.n_sleepers": n_sleepers, "run.t_end": t_end,
+                    **changes})
+    pf = _params(**{"track.n_sleepers": full_length_sleepers(pw), "run.t_end": t_end,
+                    **changes})
     return simulate(pw), simulate(pf)
 
 
@@ -127,16 +128,33 @@ def _force_error(rw, rf) -> np.ndarray:
     return (np.abs(fw - ff)[:, n:-n].max(axis=1) / np.abs(rf.contact_force).mean(axis=1))
 
 
-def test_window_matches_full_length_track():
+@pytest.mark.parametrize("condensed", [True, False])
+def test_window_matches_full_length_track(condensed):
     """Case 3 (linear rail) over 5 m in a 38 m window: 7 shifts; wheels at the same global x,
-    the same irregularity, contact forces within 0.5 %."""
-    rw, rf = _window_and_full(60, 0.2)
+    the same irregularity, contact forces within 0.5 %; with the condensed contact and with
+    Exudyn's own Newton iteration of it."""
+    rw, rf = _window_and_full(60, 0.2, **{"solver.contact_condensation": condensed})
     assert rw.attrs["window"] and rw.attrs["window_shifts"] == 7
     np.testing.assert_allclose(rw.wheel_x, rf.wheel_x, atol=1e-9)
     np.testing.assert_allclose(rw.wheel_irregularity, rf.wheel_irregularity, atol=1e-12)
     error = _force_error(rw, rf)
     assert error.max() <= FORCE_TOL, f"window vs full track, per wheel: {error}"
     assert rw.attrs["n_dof"] < rf.attrs["n_dof"]
+
+
+def test_window_keeps_shifting_after_a_step_reduction():
+    """Case 3 without the condensed contact halves a step at t = 0.652 s (Exudyn's Newton
+    fails once); the run comes back onto its time grid (exutrack.time_grid) and the window
+    keeps shifting: one shift per bay travelled to the end.  Before, the steps stayed half a
+    step off the grid, the window stopped at 25 shifts and the front wheel ran off its end
+    near 1.19 s."""
+    t_end = 0.8
+    p = _params(**{"run.window": True, "track.n_sleepers": 60, "run.t_end": t_end,
+                   "solver.contact_condensation": False})
+    r = simulate(p)
+    assert r.attrs["step_reductions"] >= 1, "the run no longer reduces a step: not a test"
+    bay = p.track.sleeper_spacing
+    assert r.attrs["window_shifts"] == int(p.run.speed * t_end / bay) == 30
 
 
 #: a stiffer stretch from 26 m (a 1.5 m ramp) to 43 m: the front wheel starts on its ramp at
@@ -195,7 +213,6 @@ def test_window_beam_rail():
     ({"run.track_self_weight": True}, "run.track_self_weight"),
     ({"output.sleeper_forces": True}, "output.sleeper_forces"),
     ({"solver.spectral_radius": 0.0}, "solver.spectral_radius"),
-    ({"solver.contact_condensation": False}, "solver.contact_condensation"),
     ({"rail.formulation": "beam", "track.zones": [ZONE]}, "track.zones"),
     ({"track.zones": [{**ZONE, "spacing": 0.6}]}, "track.zones[0].spacing"),
     ({"track.zones": [{**ZONE, "gap": 1e-3}]}, "track.zones[0].gap"),

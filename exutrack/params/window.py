@@ -73,10 +73,6 @@ def check_window(p) -> None:
     if p.output.sleeper_forces:
         refuse("output.sleeper_forces", True, "false",
                "Per-sleeper series of a moving window are not recorded")
-    if not p.solver.contact_condensation:
-        refuse("solver.contact_condensation", False, "true", "Without the condensed contact a "
-               "window run of case 3 breaks down within 1.2 s (the rail under the front wheel "
-               "sinks); the cause is not found yet")
     if p.solver.integrator != "newmark" and p.solver.spectral_radius <= 0.0:
         refuse("solver.spectral_radius", p.solver.spectral_radius, "> 0",
                "At 0 the algorithmic accelerations cannot be carried across a shift")
