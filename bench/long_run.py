@@ -34,6 +34,7 @@ wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
 size = os.path.getsize(os.path.join(out, "result.h5"))
 print(json.dumps(dict(distance=distance, n_dof=r.attrs["n_dof"], n_steps=r.attrs["n_steps"],
                       shifts=r.attrs.get("window_shifts", 0), wall=wall, cpu=cpu,
+                      reductions=r.attrs.get("step_reductions", 0),
                       loop_cpu=r.attrs["step_cpu_time"],
                       rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
                       h5_mb=size / 2**20,
@@ -54,6 +55,7 @@ def measure(distance: float, sets: list[str]) -> dict:
 def report(m: dict) -> str:
     d = m["distance"]
     return (f"{d:8.0f} m  {m['n_dof']:5d} DOF  {m['n_steps']:8d} steps  {m['shifts']:5d} shifts"
+            f"  {m['reductions']:3d} reduced steps"
             f"  wall {m['wall']:8.1f} s  CPU {m['cpu']:8.1f} s  CPU/m {m['cpu'] / d:6.3f} s"
             f"  (loop {m['loop_cpu'] / d:6.3f} s)  {m['n_steps'] / m['wall']:7.0f} steps/s"
             f"  peak RSS {m['rss_mb']:7.1f} MB  result.h5 {m['h5_mb']:7.1f} MB")

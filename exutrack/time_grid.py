@@ -36,13 +36,17 @@ class TimeGrid:
         self.set = dt        #: step size this object set for the step just done [s]
         self.calm = 0        #: good steps since the last reduction or doubling
         self.reductions = 0  #: steps Exudyn reduced
+        self.t = 0.0         #: time of the last accepted step [s]
 
     def __call__(self, solver, t: float) -> None:
-        it = solver.it
-        h, dt = it.currentStepSize, self.dt
+        dt, done = self.dt, t - self.t
+        self.t = t
         k = math.floor(t / dt + ON_GRID)
-        if h == dt and self.target == dt and abs(t - k * dt) <= ON_GRID * dt:
-            return   # the usual step: full size, on the grid
+        if (self.target == dt and abs(done - dt) <= ON_GRID * dt
+                and abs(t - k * dt) <= ON_GRID * dt):
+            return   # the usual step: full size, onto the grid (no call into the solver)
+        it = solver.it
+        h = it.currentStepSize
         if h < self.set * (1.0 - 1e-9):   # Exudyn reduced the step just done
             self.target, self.calm = h, 0
             self.reductions += 1
