@@ -142,6 +142,17 @@ def test_window_matches_full_length_track(condensed):
     assert rw.attrs["n_dof"] < rf.attrs["n_dof"]
 
 
+@pytest.mark.validation
+def test_window_matches_full_length_track_over_many_shifts():
+    """Over 32 m (1.3 s, 49 shifts) the window does not drift from the full-length track:
+    every wheel within the 0.5 % band-limited (measured 0.34-0.43 %, the largest samples
+    where the front wheels first meet them at 0.24 s, then as high, not higher)."""
+    rw, rf = _window_and_full(60, 1.3)
+    assert rw.attrs["window_shifts"] == 49
+    error = _force_error(rw, rf)
+    assert error.max() <= FORCE_TOL, f"window vs full track over 49 shifts: {error}"
+
+
 def test_window_keeps_shifting_after_a_step_reduction():
     """Case 3 without the condensed contact halves a step at t = 0.652 s (Exudyn's Newton
     fails once); the run comes back onto its time grid (exutrack.time_grid) and the window
