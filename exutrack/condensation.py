@@ -303,31 +303,60 @@ def contact_forces(d0a, rate_a, c, cr, force, kh, ckh, ch):
     method from F_c = ``force``: delta0 = delta0_a - C (F - F_c), its rate
     rate_a - C_r (F - F_c) (C_r: :func:`rate_matrix`; see the module docstring)."""
     nw = force.shape[0]
-    f_c = force.copy()
     f = force.copy()
     d = np.zeros(nw)
+    step = np.zeros(nw)
+    jac = np.zeros((nw, nw))
     for _ in range(CONTACT_ITERATIONS):
-        df = f - f_c
-        law = np.zeros(nw)
-        jac = np.eye(nw)
+        largest = 1.0
         for j in range(nw):
             d0 = d0a[j]
             rate = rate_a[j]
             for m in range(nw):
-                d0 -= c[j, m] * df[m]
-                rate -= cr[j, m] * df[m]
-            law[j], d[j], kt = hertz_law(d0, rate, kh[j], ckh[j], ch)
-            if law[j] > 0.0:
-                for m in range(nw):
-                    jac[j, m] += kt * c[j, m] + ch * cr[j, m]
-        step = np.linalg.solve(jac, f - law)
-        f -= step
-        if np.abs(step).max() <= CONTACT_TOLERANCE * max(1.0, np.abs(f).max()):
+                d0 -= c[j, m] * (f[m] - force[m])
+                rate -= cr[j, m] * (f[m] - force[m])
+            law, d[j], kt = hertz_law(d0, rate, kh[j], ckh[j], ch)
+            step[j] = f[j] - law
+            for m in range(nw):
+                jac[j, m] = kt * c[j, m] + ch * cr[j, m] if law > 0.0 else 0.0
+            jac[j, j] += 1.0
+        solve_small(jac, step)
+        change = 0.0
+        for j in range(nw):
+            f[j] -= step[j]
+            change = max(change, abs(step[j]))
+            largest = max(largest, abs(f[j]))
+        if change <= CONTACT_TOLERANCE * largest:
             break
     return f, d
 
 
+def solve_small(a, b):
+    """b = a^-1 b by Gaussian elimination with partial pivoting (a is overwritten): the
+    contact's few unknowns, without a LAPACK call's overhead."""
+    n = b.shape[0]
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        if p != k:
+            for m in range(k, n):
+                a[k, m], a[p, m] = a[p, m], a[k, m]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, n):
+            factor = a[i, k] / a[k, k]
+            for m in range(k + 1, n):
+                a[i, m] -= factor * a[k, m]
+            b[i] -= factor * b[k]
+    for k in range(n - 1, -1, -1):
+        for m in range(k + 1, n):
+            b[k] -= a[k, m] * b[m]
+        b[k] /= a[k, k]
+
+
 move_coordinate = compiled(move_coordinate)
 rate_matrix = compiled(rate_matrix)
+solve_small = compiled(solve_small)
 contact_forces = compiled(contact_forces)
 condensed_update = compiled(condensed_update)

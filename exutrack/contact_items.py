@@ -59,7 +59,6 @@ class WheelRailContact:
         #: a rail whose coordinates are not its elements' (the modal rail) projects the
         #: elements' shape functions onto its own and takes its loads as one vector
         self._project = getattr(rail, "project", None)
-        self._no_element = np.zeros(state.n_wheels, dtype=np.int64)
         cache, n = state.cache, state.n_wheels
         #: a rail that takes its loads as one vector: the wheels' too, on one object of zero
         #: matrices over the wheel nodes (no Python call per load and residual)
@@ -113,6 +112,9 @@ class WheelRailContact:
         mbs, s = self.mbs, self.state
         s.iw[:] = [mbs.systemData.GetNodeLTGODE2(n)[0] for n in self.wheel_nodes]
         self.n_ode2 = len(mbs.systemData.GetODE2Coordinates())
+        if self._project is not None:   # every wheel loads all the rail's coordinates, always
+            for j in range(s.n_wheels):
+                self._switch(j, 0)
         mbs.SetPreStepUserFunction(self._reporting(lambda mbs, t: self.move_to(t) or True,
                                                    "moving the contact points"))
         mbs.SetPreNewtonResidualUserFunction(self._reporting(
@@ -149,11 +151,11 @@ class WheelRailContact:
             t = self._static_time
         s = self.state
         x, element, shape, shape_dx, compliance, eta, slope = self.geometry.at(t)
-        residual = None
-        if self._project is not None:
+        if self._project is not None:   # no markers to switch (see bind)
             shape, shape_dx, residual = self.rail.geometry(element, shape, shape_dx)
-            element = self._no_element   # every wheel loads all the rail's coordinates
-        s.set_geometry(x, shape, shape_dx, compliance, eta, slope, self._eta_scale, residual)
+            s.set_geometry(x, shape, shape_dx, compliance, eta, slope, self._eta_scale, residual)
+            return
+        s.set_geometry(x, shape, shape_dx, compliance, eta, slope, self._eta_scale)
         switched = np.nonzero(element != s.element)[0]
         for j in switched:
             self._switch(j, int(element[j]))
@@ -190,8 +192,11 @@ class WheelRailContact:
             return
         if iteration > 0:
             self.condensation.correct(self.solver, s)
-        elif self._push is None:   # a rail that takes one vector makes it from the forces
+        elif self._push is None:
             s.nodal[:] = -s.force[:, None] * s.N
+        else:   # a rail that takes one vector makes it from the forces, which the wheels
+            self._push(self.mbs)   # have had since the last push: only the rail's moved
+            return
         self.push_loads()
 
     def accept_step(self) -> None:

@@ -80,7 +80,6 @@ from ..condensation import (
     step_factors,
     vehicle_matrices,
 )
-from ..contact import approach_and_rate
 from ..kernels import compiled
 from ..layout import TrackLayout
 from ..params import ParameterError
@@ -290,8 +289,7 @@ class ModalRailItems(RailItems):
         state, vector = self._loads["state"], self._loads.get("vector")
         if vector is None:
             vector = self._loads["vector"] = np.zeros(self.basis.n_modes)
-        np.dot(state.force, state.N, out=vector)
-        np.negative(vector, out=vector)
+        modal_loads(state.force, state.N, vector)
         mbs.SetObjectParameter(self.elements[0], "forceVector", vector)
 
     def geometry(self, element: np.ndarray, shape: np.ndarray, shape_dx: np.ndarray):
@@ -304,7 +302,12 @@ class ModalRailItems(RailItems):
         out = self._loads["geometry"]
         modal_geometry(self.basis.phi, self.dofs, self.basis.residual, element, shape,
                        shape_dx, *out)
+        self._loads["element"] = (element, shape, shape_dx)
         return out
+
+    def element_geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(element, shape functions, slopes) of every wheel of the last :meth:`geometry`."""
+        return self._loads["element"]
 
 
 def _project(phi, dofs, element, shape):
@@ -321,6 +324,19 @@ def _project(phi, dofs, element, shape):
 
 
 project = compiled(_project)
+
+
+def _modal_loads(force, shape, out):
+    """out = -sum_j F_j Phi(x_j): the wheels' loads on the modes [N]."""
+    for i in range(shape.shape[1]):
+        out[i] = 0.0
+    for j in range(shape.shape[0]):
+        f = force[j]
+        for i in range(shape.shape[1]):
+            out[i] -= f * shape[j, i]
+
+
+modal_loads = compiled(_modal_loads)
 
 
 def _modal_geometry(phi, dofs, residual, element, shape, shape_dx, out, out_dx, out_r):
@@ -474,9 +490,10 @@ class Condensation:
 
     J is block diagonal: the modes' s (beta' I + gamma' C + Omega^2), whose damping
     couplings C join only small groups of modes (:func:`modal_damping`), and the vehicles'
-    block, so C_c = s G^T J^-1 G needs no columns: its rail part is Phi(x_j)^T J^-1 Phi(x_m)
-    with the few-mode blocks of J^-1 (held as a sparse matrix) and its wheel part the
-    vehicles' J^-1 at the wheels."""
+    block, so C_c = s G^T J^-1 G needs no columns: its rail part is
+    Phi(x_j)^T J^-1 Phi(x_m) = N_j^T (phi_ej J^-1 phi_em^T) N_m, whose element blocks change
+    only when a wheel enters another element (:func:`wheel_blocks`; J^-1 of few-mode blocks,
+    held as a sparse matrix), and its wheel part the vehicles' J^-1 at the wheels."""
 
     def __init__(self, model):
         self.model = model
@@ -496,6 +513,12 @@ class Condensation:
         self.u = state.residual * state.force
         self.u_t = np.zeros(state.n_wheels)
         self.accepted_time = 0.0
+        #: each wheel's element rows of phi J^-1 (n_wheels, 4, n_modes), the pairs' blocks
+        #: phi_e J^-1 phi_e'^T (n_wheels, n_wheels, 4, 4) and the elements they are of (-1:
+        #: to compute), kept while the wheels stay on their elements (:func:`wheel_blocks`)
+        self.psi = np.zeros((state.n_wheels, 4, basis.n_modes))
+        self.blocks = np.zeros((state.n_wheels, state.n_wheels, 4, 4))
+        self.block_element = np.full(state.n_wheels, -1, dtype=np.int64)
 
     def refresh(self, solver) -> None:
         """The factors of the step size h, and J^-1 when h changed."""
@@ -512,8 +535,10 @@ class Condensation:
                  + sp.diags(self.omega2))
         inv = block_inverse(sp.csr_matrix(j), self.groups)
         self.inv_ptr, self.inv_col, self.inv_val = inv.indptr, inv.indices, inv.data
+        self.psi_all = np.ascontiguousarray((inv @ self.model.rail.basis.phi.T).T)   # phi J^-1
         jv = s * (self.beta_prime * self.mv + self.gamma_prime * self.dv + self.kv)
         self.jv_inv = np.ascontiguousarray(np.linalg.inv(jv))
+        self.block_element[:] = -1
         self.step = h
 
     def place(self, wheel: int, idx: np.ndarray) -> None:
@@ -522,15 +547,17 @@ class Condensation:
     def correct(self, solver, contact) -> None:
         """Move the state from Exudyn's update (forces F_c) to the consistent forces F."""
         self.refresh(solver)
-        sd = self.model.mbs.systemData
+        sd, rail = self.model.mbs.systemData, self.model.rail
+        element, local, local_dx = rail.element_geometry()
         modal_update(
             sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_t(copy=False),
             sd.GetODE2Coordinates_tt(copy=False), contact.idx, contact.iw, contact.N,
-            contact.dNdx, contact.eta, contact.eta_slope, contact.ckh_local, contact.kh,
-            contact.ch, contact.speed, contact.residual, self.u, self.u_t, self.rate_factor,
-            self.rate_memory, self.inv_ptr, self.inv_col, self.inv_val, self.jv_inv,
-            self.vehicle_index, self.wheel_row, self.s, self.gamma_prime, self.beta_prime,
-            contact.force, contact.delta)
+            contact.dNdx, rail.basis.phi, self.psi_all, rail.dofs, element, local, local_dx,
+            self.psi, self.blocks, self.block_element, contact.eta, contact.eta_slope,
+            contact.ckh_local, contact.kh, contact.ch, contact.speed, contact.residual, self.u,
+            self.u_t, self.rate_factor, self.rate_memory, self.inv_ptr, self.inv_col,
+            self.inv_val, self.jv_inv, self.vehicle_index, self.wheel_row, self.s,
+            self.gamma_prime, self.beta_prime, contact.force, contact.delta)
 
     def accept(self, solver, contact) -> None:
         """A step has converged: its truncated-mode deflections r F and their rates become
@@ -539,9 +566,8 @@ class Condensation:
         if t == self.accepted_time:
             return   # the same step again
         self.accepted_time = t
-        u = contact.residual * contact.force   # with the factors of the step's correct()
-        self.u_t = _residual_rate(u, self.u, self.u_t, self.rate_factor, self.rate_memory)
-        self.u = u
+        accept_history(contact.residual, contact.force, self.u, self.u_t, self.rate_factor,
+                       self.rate_memory)
 
 
 def mode_groups(damping: sp.csr_matrix) -> list[np.ndarray]:
@@ -566,54 +592,80 @@ def block_inverse(j: sp.csr_matrix, groups: list[np.ndarray]) -> sp.csr_matrix:
                          shape=(n, n))
 
 
-def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, ch, speed,
-                  residual, u_prev, u_t_prev, rate_factor, rate_memory, inv_ptr, inv_col,
-                  inv_val, jv_inv, vehicle_index, wheel_row, s, gamma_prime, beta_prime, force,
-                  delta):
+def _wheel_blocks(phi, psi_all, dofs, element, psi, blocks, known):
+    """The blocks phi_ej J^-1 phi_em^T of every wheel pair (j, m) on elements e (``dofs``
+    rows of phi and of ``psi_all`` = phi J^-1), recomputed for the wheels whose element is
+    not ``known`` (in place; psi: each wheel's rows of psi_all; J^-1 is symmetric, so block
+    (m, j) is block (j, m) transposed)."""
+    nw, width, nm = psi.shape
+    changed = np.zeros(nw, np.bool_)
+    for j in range(nw):
+        if known[j] != element[j]:
+            changed[j] = True
+            known[j] = element[j]
+            for k in range(width):
+                psi[j, k] = psi_all[dofs[element[j], k]]
+    all_psi = psi.reshape((nw * width, nm)).T
+    for j in range(nw):
+        if changed[j]:
+            rows = np.dot(phi[dofs[element[j]]], all_psi)   # (width, nw width)
+            for m in range(nw):
+                for k in range(width):
+                    for n in range(width):
+                        blocks[j, m, k, n] = rows[k, m * width + n]
+                        blocks[m, j, n, k] = rows[k, m * width + n]
+
+
+def _modal_update(q, v, a, idx, iw, shape, shape_dx, phi, psi_all, dofs, element, local,
+                  local_dx, psi, blocks, known, eta, slope, ckh_local, kh, ch, speed, residual,
+                  u_prev, u_t_prev, rate_factor, rate_memory, inv_ptr, inv_col, inv_val, jv_inv,
+                  vehicle_index, wheel_row, s, gamma_prime, beta_prime, force, delta):
     """The condensed contact update with the modes' block-diagonal J^-1 (CSR) and the
     vehicles' dense one, and the truncated modes' deflection u = r F under each wheel with
-    its rate (see :class:`Condensation`)."""
-    nw, nm = shape.shape[0], shape.shape[1]
+    its rate (see :class:`Condensation`).  The rail part of C is N_j (phi_ej J^-1 phi_em^T) N_m
+    with the elements' shape functions ``local`` (slopes ``local_dx``) and the pairs'
+    ``blocks`` (:func:`wheel_blocks`)."""
+    nw, nm, width = shape.shape[0], shape.shape[1], local.shape[1]
+    wheel_blocks(phi, psi_all, dofs, element, psi, blocks, known)
+    first = idx[0, 0]   # one node: the modes' coordinates are contiguous
     d0a = np.zeros(nw)
     rate_a = np.zeros(nw)
     for j in range(nw):
-        d0a[j], rate_a[j] = approach_and_rate(q, v, idx, iw, shape, shape_dx, eta, slope, speed, j)
+        d0a[j], rate_a[j] = modal_approach(q, v, first, iw, shape, shape_dx, eta, slope, speed,
+                                           j)
         u_c = residual[j] * force[j]
         d0a[j] -= u_c
         rate_a[j] -= residual_rate(u_c, u_prev[j], u_t_prev[j], rate_factor, rate_memory)
-    u = np.zeros((nw, nm))   # J^-1 Phi(x_m)
-    for m in range(nw):
-        for i in range(nm):
-            acc = 0.0
-            for p in range(inv_ptr[i], inv_ptr[i + 1]):
-                acc += inv_val[p] * shape[m, inv_col[p]]
-            u[m, i] = acc
-    g = np.zeros((nw, nw))    # Phi(x_j) . u_m, summed over the modes in order; the mode
-    gx = np.zeros((nw, nw))   # loop outside, so that no sum waits on the one before it
-    for i in range(nm):
-        for j in range(nw):
-            sj = shape[j, i]
-            sxj = shape_dx[j, i]
-            for m in range(nw):
-                g[j, m] += sj * u[m, i]
-                gx[j, m] += sxj * u[m, i]
     c = np.zeros((nw, nw))
     cx = np.zeros((nw, nw))
     for j in range(nw):
         for m in range(nw):
-            c[j, m] = s * (g[j, m] + jv_inv[wheel_row[j], wheel_row[m]])
-            cx[j, m] = s * gx[j, m]
+            g = 0.0
+            gx = 0.0
+            for k in range(width):
+                bn = 0.0
+                for n in range(width):
+                    bn += blocks[j, m, k, n] * local[m, n]
+                g += local[j, k] * bn
+                gx += local_dx[j, k] * bn
+            c[j, m] = s * (g + jv_inv[wheel_row[j], wheel_row[m]])
+            cx[j, m] = s * gx
     cr = rate_matrix(c, cx, gamma_prime, speed)
     for j in range(nw):   # the truncated modes' deflection r F, in series with Hertz
         c[j, j] += residual[j]
         cr[j, j] += rate_factor * residual[j]
     f, d = contact_forces(d0a, rate_a, c, cr, force, kh, ckh_local, ch)
     df = f - force
-    for i in range(nm):   # z = s J^-1 G dF: the modes ...
+    y = np.zeros(nm)   # z = s J^-1 G dF: the modes ...
+    for m in range(nw):
+        scale = s * df[m]
+        for i in range(nm):
+            y[i] += scale * shape[m, i]
+    for i in range(nm):
         z = 0.0
-        for m in range(nw):
-            z += s * u[m, i] * df[m]
-        move_coordinate(q, v, a, idx[0, i], z, gamma_prime, beta_prime)
+        for p in range(inv_ptr[i], inv_ptr[i + 1]):
+            z += inv_val[p] * y[inv_col[p]]
+        move_coordinate(q, v, a, first + i, z, gamma_prime, beta_prime)
     for r in range(vehicle_index.shape[0]):   # ... and the vehicles (-1 on each wheel)
         z = 0.0
         for m in range(nw):
@@ -624,10 +676,33 @@ def _modal_update(q, v, a, idx, iw, shape, shape_dx, eta, slope, ckh_local, kh, 
         delta[j] = d[j]
 
 
+def _modal_approach(q, v, first, iw, shape, shape_dx, eta, slope, speed, j):
+    """:func:`exutrack.contact.approach_and_rate` of wheel j on the modes, whose coordinates
+    are contiguous from ``first``."""
+    w = 0.0
+    w_t = 0.0
+    w_x = 0.0
+    for i in range(shape.shape[1]):
+        qi = q[first + i]
+        w += shape[j, i] * qi
+        w_t += shape[j, i] * v[first + i]
+        w_x += shape_dx[j, i] * qi
+    return w + eta[j] - q[iw[j]], w_t - v[iw[j]] + speed * (w_x + slope[j])
+
+
 def _residual_rate(u, u_prev, u_t_prev, rate_factor, rate_memory):
     """The rate of the truncated modes' deflection u at the step's end [m/s], by the
     integrator's velocity rule (gamma): (u - u_prev) / (gamma h) - (1 - gamma)/gamma u_t_prev."""
     return (u - u_prev) * rate_factor - rate_memory * u_t_prev
+
+
+def _accept_history(residual, force, u, u_t, rate_factor, rate_memory):
+    """u = r F of every wheel (with the factors of the step's update) and its rate
+    (:func:`residual_rate`) from the last step's u and rate, in place."""
+    for j in range(u.shape[0]):
+        u_j = residual[j] * force[j]
+        u_t[j] = residual_rate(u_j, u[j], u_t[j], rate_factor, rate_memory)
+        u[j] = u_j
 
 
 def _residual_at(residual, element, shape, out):
@@ -642,4 +717,7 @@ def _residual_at(residual, element, shape, out):
 
 residual_rate = compiled(_residual_rate)
 residual_at = compiled(_residual_at)
+accept_history = compiled(_accept_history)
+modal_approach = compiled(_modal_approach)
+wheel_blocks = compiled(_wheel_blocks)
 modal_update = compiled(_modal_update)
