@@ -142,6 +142,7 @@ class Recorder:
                  stream: str | Path | None = None):
         p, m, c = model.params, model.mesh, model.coords
         self.model, self.every, self.max_force, self.progress = model, every, max_force, progress
+        self.contact, self.sd = model.contact, model.mbs.systemData   # read on every step
         self.dt, self.n_steps = p.run.dt, n_steps
         n_w = model.contact.n_wheels
         probes = probe_positions(p, m)
@@ -203,7 +204,7 @@ class Recorder:
             self.flush()
         if self.count == self.data.shape[0]:
             self.data = np.concatenate([self.data, np.zeros_like(self.data)], axis=0)
-        contact, sd = self.model.contact, self.model.mbs.systemData
+        contact, sd = self.contact, self.sd
         row = self.data[self.count]
         q, a = sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_tt(copy=False)
         gather_row(row, t, contact.force, contact.delta, contact.x, q, a, self.q_idx,
@@ -244,17 +245,17 @@ class Recorder:
         """Exudyn post-step function: record, stop on divergence or interrupt."""
         if t <= self.last_t:
             return True   # a repeated step
-        self.model.contact.accept_step()
+        self.contact.accept_step()
         # Exudyn's Newton loop ends on a residual of the converged state, so the contact
         # cache already holds its forces (checked bit for bit by the tests)
-        f = self.model.contact.force
+        f = self.contact.force
         if not f.max() <= self.max_force:   # also catches NaN
             self.failure = (f"the contact force became {f.max():.4g} N (limit "
                             f"solver.max_contact_force = {self.max_force:.4g} N)")
             self.failure_kind = "force"
             return False
         if self.guards is not None and self.guards.fatal:
-            tripped = self.guards.check_step(f, self.model.contact.delta, self)
+            tripped = self.guards.check_step(f, self.contact.delta, self)
             if tripped:
                 self.failure, self.failure_kind = tripped, "guard"
                 return False

@@ -456,16 +456,8 @@ class Readout:
 def _fill_rows(out, q_rows, a_rows, q, a, first):
     """out = [q_rows @ q_modal, a_rows @ a_modal], the modal coordinates from ``first``."""
     n_q, n_m = q_rows.shape
-    for r in range(n_q):
-        acc = 0.0
-        for i in range(n_m):
-            acc += q_rows[r, i] * q[first + i]
-        out[r] = acc
-    for r in range(a_rows.shape[0]):
-        acc = 0.0
-        for i in range(n_m):
-            acc += a_rows[r, i] * a[first + i]
-        out[n_q + r] = acc
+    out[:n_q] = np.dot(q_rows, q[first:first + n_m])
+    out[n_q:] = np.dot(a_rows, a[first:first + n_m])
 
 
 fill_rows = compiled(_fill_rows)
@@ -507,6 +499,8 @@ class Condensation:
         self.wheel_row = np.array([position[int(i)] for i in model.contact.state.iw])
         self.h = None
         self.step = None
+        self.sd = model.mbs.systemData
+        self._solver = self._it = None
         state = model.contact.state
         #: the truncated modes' deflection r F under each wheel [m] and its rate [m/s] at the
         #: last step's end (the run starts from the static state: at rest)
@@ -522,7 +516,7 @@ class Condensation:
 
     def refresh(self, solver) -> None:
         """The factors of the step size h, and J^-1 when h changed."""
-        h = solver.it.currentStepSize
+        h = self._iteration(solver).currentStepSize
         if h == self.h:
             return
         self.h, self.s, self.gamma_prime, self.beta_prime = step_factors(solver, h)
@@ -541,13 +535,19 @@ class Condensation:
         self.block_element[:] = -1
         self.step = h
 
+    def _iteration(self, solver):
+        """The solver's step data ``solver.it`` (a reference: read once per solver)."""
+        if solver is not self._solver:
+            self._solver, self._it = solver, solver.it
+        return self._it
+
     def place(self, wheel: int, idx: np.ndarray) -> None:
         """Every wheel loads every mode: nothing moves."""
 
     def correct(self, solver, contact) -> None:
         """Move the state from Exudyn's update (forces F_c) to the consistent forces F."""
         self.refresh(solver)
-        sd, rail = self.model.mbs.systemData, self.model.rail
+        sd, rail = self.sd, self.model.rail
         element, local, local_dx = rail.element_geometry()
         modal_update(
             sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_t(copy=False),
@@ -562,7 +562,7 @@ class Condensation:
     def accept(self, solver, contact) -> None:
         """A step has converged: its truncated-mode deflections r F and their rates become
         the history of the next step's rate."""
-        t = solver.it.currentTime
+        t = self._iteration(solver).currentTime
         if t == self.accepted_time:
             return   # the same step again
         self.accepted_time = t
