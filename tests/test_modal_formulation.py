@@ -152,3 +152,40 @@ def test_validation_checks_pass_with_the_modal_rail(tmp_path):
     failed = [c for c in checks if c.passed is False and c.id != "R9b"]
     assert not failed, "; ".join(f"{c.id}: {c.computed} ({c.tolerance})" for c in failed)
     assert [c.passed for c in checks if c.id == "R9b"] == [False]
+
+
+def test_wheel_blocks_follow_the_elements():
+    """The pairs' blocks phi_ej J^-1 phi_em^T equal the dense product after the first call
+    and after one wheel, then two, entered other elements (J^-1 symmetric, CSR, as the
+    condensation holds it)."""
+    import scipy.sparse as sp
+
+    from exutrack.condensation import solve_small
+
+    rng = np.random.default_rng(1)
+    n_modes, n_rows = 12, 30
+    phi = rng.normal(size=(n_rows, n_modes))
+    dofs = np.array([[2 * e, 2 * e + 1, 2 * e + 2, 2 * e + 3] for e in range(13)])
+    block = rng.normal(size=(3, 3))
+    inv = sp.block_diag([np.diag(rng.uniform(1, 2, 9)), block @ block.T], format="csr")
+    psi_all = np.ascontiguousarray((inv @ phi.T).T)
+    element = np.array([0, 3, 7])
+    psi, blocks = np.zeros((3, 4, n_modes)), np.zeros((3, 3, 4, 4))
+    known = np.full(3, -1)
+    for changed in ([], [1], [0, 2]):
+        element[changed] += 1
+        modal.wheel_blocks(phi, psi_all, dofs, element, psi, blocks, known)
+        for j in range(3):
+            for m in range(3):
+                dense = phi[dofs[element[j]]] @ inv.toarray() @ phi[dofs[element[m]]].T
+                np.testing.assert_allclose(blocks[j, m], dense, rtol=1e-12, atol=1e-12)
+    # the contact Newton's small solve, with pivoting, and the modes' loads
+    a = rng.normal(size=(4, 4))
+    a[0, 0] = 0.0
+    b = rng.normal(size=4)
+    x = b.copy()
+    solve_small(a.copy(), x)
+    np.testing.assert_allclose(x, np.linalg.solve(a, b), rtol=1e-12)
+    force, shape, out = rng.uniform(size=3), rng.normal(size=(3, n_modes)), np.zeros(n_modes)
+    modal.modal_loads(force, shape, out)
+    np.testing.assert_allclose(out, -force @ shape, rtol=1e-12)
