@@ -205,13 +205,17 @@ def main() -> None:
         alternate(args.scene, args.t_end, base, args.repeat,
                   {f"A {args.a}": [*base, *args.a], f"B {args.b}": [*base, *args.b]})
     else:
-        ratios = []
+        ratios, loop_ratios = [], []
         for k in range(args.repeat):
             a = measure(args.scene, args.t_end, [*base, *args.a])
             b = measure(args.scene, args.t_end, [*base, *args.b])
             show(f"A {args.a} (round {k + 1})", a)
             show(f"B {args.b} (round {k + 1})", b)
             ratios.append(b["us_per_step"] / a["us_per_step"])
+            loop_ratios.append(a["loop_us_per_step"] / b["loop_us_per_step"])
+        print(f"median time-loop CPU-per-step ratio A/B over {args.repeat} rounds: "
+              f"{statistics.median(loop_ratios):.3f} (all: "
+              + ", ".join(f"{r:.3f}" for r in loop_ratios) + ")")
         print(f"median CPU-per-step ratio B/A over {args.repeat} rounds: "
               f"{statistics.median(ratios):.3f} (all: {', '.join(f'{r:.3f}' for r in ratios)})")
 
