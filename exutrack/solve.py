@@ -249,7 +249,7 @@ class Recorder:
         # Exudyn's Newton loop ends on a residual of the converged state, so the contact
         # cache already holds its forces (checked bit for bit by the tests)
         f = self.contact.force
-        if not f.max() <= self.max_force:   # also catches NaN
+        if not all_at_most(f, self.max_force):   # also catches NaN
             self.failure = (f"the contact force became {f.max():.4g} N (limit "
                             f"solver.max_contact_force = {self.max_force:.4g} N)")
             self.failure_kind = "force"
@@ -368,7 +368,16 @@ def gather_row(row, t, force, approach, x, q, a, q_idx, a_idx, ballast_idx, body
         row[k + j] = eta[j]
 
 
+def all_at_most(values, limit):
+    """Every value <= limit (False for a NaN): one compiled call, not numpy's reduction."""
+    for v in values:
+        if not v <= limit:
+            return False
+    return True
+
+
 gather_row = compiled(gather_row)
+all_at_most = compiled(all_at_most)
 
 
 def probe_positions(p: Params, mesh) -> tuple[float, ...]:
